@@ -1,0 +1,4 @@
+"""``python -m app`` is the ``gait-designer`` command."""
+from .cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,327 @@
+"""Robot folders: ``robot.toml`` beside a URDF, loaded into a pinocchio model.
+
+A robot folder holds a ``robot.toml`` (schema in the project's CONTRACT) and
+the URDF it names.  :func:`load_robot` parses both and returns a
+:class:`Robot`: the pinocchio ``Model`` with a free-flyer root (the waist),
+the legs, the sole, the optional standing height and the servo map.
+
+Model and data are kept apart, as in pinocchio's examples: a ``Robot`` never
+holds a ``pin.Data``; functions that need one make it from ``robot.model``.
+
+Joints that are not 1-DOF (continuous joints, mimic joints the URDF parser
+cannot honour) are locked at zero with ``pin.buildReducedModel`` so that
+URDFs written by other projects load; they are reported in
+``Robot.locked_joints``.
+"""
+from __future__ import annotations
+
+import functools
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from .errors import RobotError, UnknownRobotError
+
+ROBOTS_DIR = Path(__file__).resolve().parent
+SHIPPED_ROBOTS: tuple[str, ...] = ("mk1", "mk2", "mk3", "mk4", "mk5", "hoap1")
+SERVO_TYPES: tuple[str, ...] = ("pwm", "dynamixel-ax", "dynamixel-x", "kondo-ics", "feetech-sts")
+SIDES: tuple[str, ...] = ("left", "right")
+
+
+@dataclass(frozen=True)
+class Servo:
+    """One entry of the servo map (``[servos.<joint>]`` in ``robot.toml``).
+
+    Angles are in the URDF convention; ``offset_deg`` is the servo reading at
+    the URDF zero, ``direction`` is +1 or -1.
+    """
+
+    joint: str
+    id: int
+    type: str
+    direction: int
+    offset_deg: float
+    min_deg: float
+    max_deg: float
+    max_speed_rad_s: float
+    stall_torque_Nm: float
+
+
+@dataclass(frozen=True)
+class Leg:
+    """One leg: its joints from hip to ankle and its sole frame.
+
+    ``columns`` are the indices of the leg joints in the robot's joint columns
+    (``Robot.joint_names``); ``frame_id`` is the pinocchio frame id of the sole.
+    """
+
+    side: str
+    joints: tuple[str, ...]
+    sole_frame: str
+    columns: tuple[int, ...]
+    frame_id: int
+
+    @property
+    def knee(self) -> str:
+        """The knee joint: the joint after the two (5-joint leg) or three (6-joint leg) hip joints."""
+        return self.joints[len(self.joints) - 3]
+
+
+@dataclass(frozen=True)
+class Robot:
+    """A robot model loaded from a folder.
+
+    ``model`` is a pinocchio model with a free-flyer root, so a configuration is
+    ``[x, y, z, qx, qy, qz, qw, q_1 ... q_J]``; ``joint_names`` lists the
+    actuated joints in column order (pinocchio's order, depth first).
+    """
+
+    name: str
+    folder: Path
+    toml_path: Path
+    urdf_path: Path
+    model: pin.Model = field(repr=False, compare=False)
+    joint_names: tuple[str, ...]
+    legs: dict[str, Leg]
+    sole_length: float
+    sole_width: float
+    stand_com_height: float | None
+    servos: dict[str, Servo]
+    info: dict[str, Any]
+    locked_joints: tuple[str, ...] = ()
+
+    @property
+    def dof(self) -> int:
+        """Number of actuated joints."""
+        return len(self.joint_names)
+
+    @property
+    def mass(self) -> float:
+        """Total mass [kg]."""
+        return float(sum(inertia.mass for inertia in self.model.inertias))
+
+    @property
+    def lower_limits(self) -> np.ndarray:
+        """Joint lower limits [rad], column order."""
+        return np.asarray(self.model.lowerPositionLimit[7:], dtype=float)
+
+    @property
+    def upper_limits(self) -> np.ndarray:
+        """Joint upper limits [rad], column order."""
+        return np.asarray(self.model.upperPositionLimit[7:], dtype=float)
+
+    @property
+    def velocity_limits(self) -> np.ndarray:
+        """Joint speed limits [rad/s], column order (the URDF's, else the servo map's, else inf)."""
+        v = np.asarray(self.model.velocityLimit[6:], dtype=float).copy()
+        for j, name in enumerate(self.joint_names):
+            if name in self.servos:
+                v[j] = self.servos[name].max_speed_rad_s
+            elif not np.isfinite(v[j]) or v[j] <= 0:
+                v[j] = np.inf
+        return v
+
+    @functools.cached_property
+    def zero_pose_soles(self) -> dict[str, np.ndarray]:
+        """Sole-centre positions [m] at the zero pose with the waist at the origin."""
+        data = self.model.createData()
+        pin.framesForwardKinematics(self.model, data, pin.neutral(self.model))
+        return {side: np.array(data.oMf[leg.frame_id].translation) for side, leg in self.legs.items()}
+
+    @property
+    def tread(self) -> float:
+        """Lateral distance between the sole centres at the zero pose [m]."""
+        soles = self.zero_pose_soles
+        return float(abs(soles["left"][1] - soles["right"][1]))
+
+    def column(self, joint: str) -> int:
+        """Column of ``joint`` in ``joint_names``."""
+        try:
+            return self.joint_names.index(joint)
+        except ValueError:
+            raise RobotError(f"no actuated joint named '{joint}'", path=self.urdf_path) from None
+
+
+def robot_folder(name_or_path: str | Path) -> Path:
+    """The folder of a shipped robot's name, or of a path to a folder or to its ``robot.toml``."""
+    text = str(name_or_path)
+    if text in SHIPPED_ROBOTS:
+        return ROBOTS_DIR / text
+    path = Path(text).expanduser()
+    if path.is_file() and path.name == "robot.toml":
+        return path.resolve().parent
+    if path.is_dir():
+        if not (path / "robot.toml").is_file():
+            raise RobotError("this folder has no robot.toml; add one (see the CONTRACT's robot folder schema)", path=path)
+        return path.resolve()
+    raise UnknownRobotError(
+        f"unknown robot '{text}': give one of {', '.join(SHIPPED_ROBOTS)} or a folder holding a robot.toml"
+    )
+
+
+def load_robot(name_or_path: str | Path) -> Robot:
+    """Load a shipped robot by name, or a user's robot folder by path.
+
+    Results are cached per folder and file modification time, so repeated
+    calls are cheap and an edited ``robot.toml`` is re-read.
+    """
+    folder = robot_folder(name_or_path)
+    toml_path = folder / "robot.toml"
+    urdf_guess = _urdf_path_of(toml_path, _read_toml(toml_path))
+    stamp = (toml_path.stat().st_mtime_ns, urdf_guess.stat().st_mtime_ns if urdf_guess.is_file() else 0)
+    return _load_cached(str(folder), stamp)
+
+
+def list_robots() -> list[Robot]:
+    """The shipped robots, in the papers' order."""
+    return [load_robot(name) for name in SHIPPED_ROBOTS]
+
+
+@functools.lru_cache(maxsize=64)
+def _load_cached(folder: str, _stamp: tuple[int, int]) -> Robot:
+    return _build(Path(folder))
+
+
+def _read_toml(path: Path) -> dict[str, Any]:
+    try:
+        with path.open("rb") as f:
+            return tomllib.load(f)
+    except FileNotFoundError:
+        raise RobotError("file not found", path=path) from None
+    except tomllib.TOMLDecodeError as exc:
+        raise RobotError(f"not valid TOML ({exc}); fix the syntax", path=path) from None
+
+
+def _urdf_path_of(toml_path: Path, data: dict[str, Any]) -> Path:
+    urdf = data.get("urdf")
+    if not isinstance(urdf, str) or not urdf:
+        raise RobotError("expected a string: the URDF file, relative to robot.toml or absolute", path=toml_path, key="urdf")
+    path = Path(urdf).expanduser()
+    return path if path.is_absolute() else (toml_path.parent / path).resolve()
+
+
+def _build(folder: Path) -> Robot:
+    toml_path = folder / "robot.toml"
+    data = _read_toml(toml_path)
+    urdf_path = _urdf_path_of(toml_path, data)
+    if not urdf_path.is_file():
+        raise RobotError(f"the URDF '{urdf_path}' does not exist", path=toml_path, key="urdf")
+    model, locked = _pinocchio_model(urdf_path)
+    joint_names = tuple(model.names[2:])  # names[0] is the universe, names[1] the free-flyer root
+    legs = {side: _leg(toml_path, data, side, model, joint_names) for side in SIDES}
+    sole_length, sole_width = _sole(toml_path, data)
+    stand = _table(toml_path, data, "stand", required=False)
+    com_height = _positive(toml_path, stand, "stand.com_height", "com_height") if "com_height" in stand else None
+    servos = _servos(toml_path, data, set(joint_names))
+    name = data.get("name", folder.name)
+    if not isinstance(name, str) or not name:
+        raise RobotError("expected a non-empty string", path=toml_path, key="name")
+    info = _table(toml_path, data, "info", required=False)
+    return Robot(
+        name=name, folder=folder, toml_path=toml_path, urdf_path=urdf_path, model=model,
+        joint_names=joint_names, legs=legs, sole_length=sole_length, sole_width=sole_width,
+        stand_com_height=com_height, servos=servos, info=dict(info), locked_joints=locked,
+    )
+
+
+def _pinocchio_model(urdf_path: Path) -> tuple[pin.Model, tuple[str, ...]]:
+    try:
+        model = pin.buildModelFromUrdf(str(urdf_path), pin.JointModelFreeFlyer())
+    except Exception as exc:  # pinocchio raises plain ValueError/RuntimeError with a parser message
+        raise RobotError(f"cannot parse the URDF ({str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__})",
+                         path=urdf_path) from None
+    locked_ids = [jid for jid in range(2, model.njoints) if model.joints[jid].nq != 1 or model.joints[jid].nv != 1]
+    locked = tuple(model.names[jid] for jid in locked_ids)
+    if locked_ids:
+        model = pin.buildReducedModel(model, locked_ids, pin.neutral(model))
+    if model.njoints < 2 or model.joints[1].nq != 7:
+        raise RobotError("expected a URDF with a single root link and actuated joints", path=urdf_path)
+    return model, locked
+
+
+def _table(path: Path, data: dict[str, Any], key: str, *, required: bool = True) -> dict[str, Any]:
+    node: Any = data
+    for part in key.split("."):
+        if not isinstance(node, dict) or part not in node:
+            if required:
+                raise RobotError("missing table", path=path, key=key)
+            return {}
+        node = node[part]
+    if not isinstance(node, dict):
+        raise RobotError("expected a table", path=path, key=key)
+    return node
+
+
+def _positive(path: Path, table: dict[str, Any], key: str, name: str) -> float:
+    value = table.get(name)
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+        raise RobotError(f"expected a positive number, got {value!r}", path=path, key=key)
+    return float(value)
+
+
+def _leg(path: Path, data: dict[str, Any], side: str, model: pin.Model, joint_names: tuple[str, ...]) -> Leg:
+    key = f"legs.{side}"
+    table = _table(path, data, key)
+    joints = table.get("joints")
+    if not isinstance(joints, list) or not all(isinstance(j, str) for j in joints) or len(joints) not in (5, 6):
+        raise RobotError("expected a list of 5 or 6 joint names, hip to ankle", path=path, key=f"{key}.joints")
+    for j in joints:
+        if j not in joint_names:
+            raise RobotError(f"joint '{j}' is not an actuated joint of the URDF (it has: {', '.join(joint_names)})",
+                             path=path, key=f"{key}.joints")
+    sole = table.get("sole_frame")
+    if not isinstance(sole, str) or not model.existFrame(sole):
+        raise RobotError(f"expected the name of a URDF link or frame at the sole centre, got {sole!r}",
+                         path=path, key=f"{key}.sole_frame")
+    return Leg(side=side, joints=tuple(joints), sole_frame=sole,
+               columns=tuple(joint_names.index(j) for j in joints), frame_id=int(model.getFrameId(sole)))
+
+
+def _sole(path: Path, data: dict[str, Any]) -> tuple[float, float]:
+    table = _table(path, data, "sole")
+    return _positive(path, table, "sole.length", "length"), _positive(path, table, "sole.width", "width")
+
+
+_SERVO_KEYS: dict[str, type | tuple[type, ...]] = {
+    "id": int, "type": str, "direction": int, "offset_deg": (int, float), "min_deg": (int, float),
+    "max_deg": (int, float), "max_speed_rad_s": (int, float), "stall_torque_Nm": (int, float),
+}
+
+
+def _servos(path: Path, data: dict[str, Any], joints: set[str]) -> dict[str, Servo]:
+    table = _table(path, data, "servos", required=False)
+    servos: dict[str, Servo] = {}
+    ids: dict[int, str] = {}
+    for joint, entry in table.items():
+        key = f"servos.{joint}"
+        if joint not in joints:
+            raise RobotError("no actuated joint of that name in the URDF", path=path, key=key)
+        if not isinstance(entry, dict):
+            raise RobotError("expected a table", path=path, key=key)
+        for name, kind in _SERVO_KEYS.items():
+            value = entry.get(name)
+            if value is None or isinstance(value, bool) or not isinstance(value, kind):
+                raise RobotError(f"expected {'an integer' if kind is int else 'a string' if kind is str else 'a number'}, got {value!r}",
+                                 path=path, key=f"{key}.{name}")
+        if entry["type"] not in SERVO_TYPES:
+            raise RobotError(f"expected one of {', '.join(SERVO_TYPES)}, got {entry['type']!r}", path=path, key=f"{key}.type")
+        if entry["direction"] not in (1, -1):
+            raise RobotError("expected 1 or -1", path=path, key=f"{key}.direction")
+        if not entry["min_deg"] < entry["max_deg"]:
+            raise RobotError("expected min_deg < max_deg", path=path, key=f"{key}.min_deg")
+        for name in ("max_speed_rad_s", "stall_torque_Nm"):
+            if entry[name] <= 0:
+                raise RobotError("expected a positive number", path=path, key=f"{key}.{name}")
+        if entry["id"] in ids:
+            raise RobotError(f"servo id {entry['id']} is also used by '{ids[entry['id']]}'", path=path, key=f"{key}.id")
+        ids[entry["id"]] = joint
+        servos[joint] = Servo(joint=joint, id=entry["id"], type=entry["type"], direction=entry["direction"],
+                              offset_deg=float(entry["offset_deg"]), min_deg=float(entry["min_deg"]),
+                              max_deg=float(entry["max_deg"]), max_speed_rad_s=float(entry["max_speed_rad_s"]),
+                              stall_torque_Nm=float(entry["stall_torque_Nm"]))
+    return servos
