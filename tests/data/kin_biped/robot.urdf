@@ -15,9 +15,13 @@
   <link name="r_upper_arm">
     <inertial><origin xyz="0.0 0.0 -0.04" rpy="0 0 0"/><mass value="0.08"/><inertia ixx="4e-05" ixy="0" ixz="1e-06" iyy="4e-05" iyz="0" izz="1e-05"/></inertial>
   </link>
-  <joint name="r_elbow" type="revolute"><parent link="r_upper_arm"/><child link="r_forearm"/><origin xyz="0.0 0.0 -0.07" rpy="0 0 0"/><axis xyz="0 1 0"/><limit lower="-2.6" upper="2.6" effort="2" velocity="6"/></joint>
+  <joint name="r_elbow" type="revolute"><parent link="r_upper_arm"/><child link="r_forearm"/><origin xyz="0.0 0.0 -0.07" rpy="0 0 0"/><axis xyz="0 -1 0"/><limit lower="-2.6" upper="2.6" effort="2" velocity="6"/></joint>
   <link name="r_forearm">
     <inertial><origin xyz="0.005 0.0 -0.035" rpy="0 0 0"/><mass value="0.06"/><inertia ixx="3e-05" ixy="0.0" ixz="0.0" iyy="3e-05" iyz="0.0" izz="8e-06"/></inertial>
+  </link>
+  <joint name="head_tilt" type="revolute"><parent link="waist"/><child link="head"/><origin xyz="0.01 0.0 0.11" rpy="0.0 0.05 0.0"/><axis xyz="0.6 0.0 0.8"/><limit lower="-2.6" upper="2.6" effort="2" velocity="6"/></joint>
+  <link name="head">
+    <inertial><origin xyz="0.01 0.0 0.02" rpy="0 0 0"/><mass value="0.1"/><inertia ixx="2e-05" ixy="1e-06" ixz="0" iyy="2e-05" iyz="0" izz="2e-05"/></inertial>
   </link>
   <joint name="l_hip_yaw" type="revolute"><parent link="waist"/><child link="l_hip_yaw_link"/><origin xyz="0.0 0.035 -0.03" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="-2.6" upper="2.6" effort="2" velocity="6"/></joint>
   <link name="l_hip_yaw_link">

@@ -1,0 +1,39 @@
+"""Exceptions raised by the app package (export, replay, the designer).
+
+:class:`AppError` is a request that cannot be carried out as asked (bad
+input: the command line exits 2).  :class:`ExportViolationError` is a request
+that was understood but whose result is unsafe to use (exit 3): it carries
+the violations so that they can be listed.
+"""
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+
+class AppError(ValueError):
+    """A request of the app that cannot be carried out as asked; the message says how to mend it."""
+
+
+class ExportError(AppError):
+    """An export request is malformed (unknown format, bad rate, a plan that does not fit the robot)."""
+
+
+class ReplayError(AppError):
+    """A replay cannot be written (a plan that does not fit the robot, a bad frame rate)."""
+
+
+class ExportViolationError(Exception):
+    """The joint table breaks a servo's angle, range or speed limit.
+
+    ``violations`` lists every offending frame (``app.export.Violation``);
+    nothing was written.  Not a ``ValueError`` on purpose: it is not bad input.
+    """
+
+    def __init__(self, violations: Sequence[Any]):
+        self.violations = list(violations)
+        joints = sorted({v.joint for v in self.violations})
+        super().__init__(
+            f"the joint table breaks servo limits: {len(self.violations)} violation(s) in "
+            f"{', '.join(joints) or 'no joint'}; slow the walk or shorten the steps, fix the servo map, "
+            f"or export with allow_violations")

@@ -1,0 +1,210 @@
+"""Live uPlot charts of a plan against time, with the pinned plan and a playback-time marker.
+
+Each chart is one ``gui.add_uplot``; the series come from the plan's arrays
+and from ``GaitPlan.series`` (computed by :mod:`planners.evaluate`); a chart
+whose series the plan does not have is hidden.  Curves are thinned to at
+most ``max_points`` samples for drawing.  The playback time is a thin spike
+on its own hidden scale ``"now"`` (the chart's x axis is shared by all
+series, so a vertical line is drawn as a one-sample peak).
+"""
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from . import planview as pv
+
+Curve = tuple[str, np.ndarray, str, tuple[float, ...] | None]   # label, values on the plan's t, CSS colour, dash
+
+
+@dataclass(frozen=True)
+class ChartSpec:
+    """One chart: a title, its y unit, and a function plan → curves (None: the plan lacks them)."""
+
+    key: str
+    title: str
+    curves: Callable[[Any, Any], list[Curve] | None]
+    pinned: Callable[[Any, Any], list[Curve] | None] | None = None
+
+
+def _series(plan: Any, name: str, scale: float = 1.0) -> np.ndarray | None:
+    s = (getattr(plan, "series", None) or {}).get(name)
+    if s is None or np.shape(s) != (plan.n,):
+        return None
+    return np.asarray(s, dtype=float) * scale
+
+
+def _zmp(axis: int) -> Callable[[Any, Any], list[Curve]]:
+    def curves(plan: Any, robot: Any) -> list[Curve]:
+        return [("reference ZMP", np.asarray(plan.zmp_ref)[:, axis], "#555555", (6.0, 4.0)),
+                ("ZMP", np.asarray(plan.zmp)[:, axis], "#8232be", None),
+                ("COG", np.asarray(plan.com)[:, axis], "#eb8714", None)]
+    return curves
+
+
+def _zmp_pinned(axis: int) -> Callable[[Any, Any], list[Curve]]:
+    def curves(plan: Any, robot: Any) -> list[Curve]:
+        return [("pinned ZMP", np.asarray(plan.zmp)[:, axis], "#c8a0e0", (3.0, 3.0))]
+    return curves
+
+
+def _waist(plan: Any, robot: Any) -> list[Curve]:
+    z = _series(plan, "waist_height")
+    return [("waist height", np.asarray(plan.base)[:, 2] if z is None else z, "#2a6fdb", None),
+            ("COG height", np.asarray(plan.com)[:, 2], "#eb8714", None)]
+
+
+def _waist_pinned(plan: Any, robot: Any) -> list[Curve]:
+    z = _series(plan, "waist_height")
+    return [("pinned waist", np.asarray(plan.base)[:, 2] if z is None else z, "#9aa0b0", (3.0, 3.0))]
+
+
+def _named(*items: tuple[str, str, str, float]) -> Callable[[Any, Any], list[Curve] | None]:
+    def curves(plan: Any, robot: Any) -> list[Curve] | None:
+        out = []
+        for name, label, color, scale in items:
+            s = _series(plan, name, scale)
+            if s is not None:
+                out.append((label, s, color, None))
+        return out or None
+    return curves
+
+
+def _named_pinned(*items: tuple[str, str, float]) -> Callable[[Any, Any], list[Curve] | None]:
+    def curves(plan: Any, robot: Any) -> list[Curve] | None:
+        out = []
+        for name, label, scale in items:
+            s = _series(plan, name, scale)
+            if s is not None:
+                out.append((label, s, "#9aa0b0", (3.0, 3.0)))
+        return out or None
+    return curves
+
+
+def _speeds(plan: Any, robot: Any) -> list[Curve]:
+    s = _series(plan, "joint_speed_max_rad_s")
+    if s is None:
+        s = pv.joint_speeds(np.asarray(plan.q), plan.dt).max(axis=1) if plan.q.size else np.zeros(plan.n)
+    out: list[Curve] = [("fastest joint", s, "#2a6fdb", None)]
+    limits = np.asarray(robot.velocity_limits, dtype=float) if robot is not None else np.array([])
+    limits = limits[np.isfinite(limits)]
+    if limits.size:
+        out.append(("servo limit", np.full(plan.n, float(limits.min())), "#e11919", (6.0, 4.0)))
+    return out
+
+
+def _margin(plan: Any, robot: Any) -> list[Curve]:
+    m = pv.zmp_margins(plan, robot.sole_length, robot.sole_width)
+    return [("ZMP margin", 1000.0 * m, "#8232be", None), ("edge", np.zeros(plan.n), "#e11919", (6.0, 4.0))]
+
+
+CHARTS: tuple[ChartSpec, ...] = (
+    ChartSpec("zmp_x", "ZMP and COG, forward x [m]", _zmp(0), _zmp_pinned(0)),
+    ChartSpec("zmp_y", "ZMP and COG, lateral y [m]", _zmp(1), _zmp_pinned(1)),
+    ChartSpec("margin", "ZMP margin to the support polygon's edge [mm]", _margin),
+    ChartSpec("waist", "Waist and COG height [m]", _waist, _waist_pinned),
+    ChartSpec("knee", "Support-knee angle [deg] (180 = stretched)",
+              _named(("knee_angle_deg", "knee angle", "#138a72", 1.0)),
+              _named_pinned(("knee_angle_deg", "pinned knee", 1.0))),
+    ChartSpec("ksi", "Knee Stretch / Torque Index KSI, KTI",
+              _named(("ksi", "KSI", "#2a6fdb", 1.0), ("kti", "KTI", "#eb8714", 1.0)),
+              _named_pinned(("ksi", "pinned KSI", 1.0))),
+    ChartSpec("torque", "Support-knee torque [N·m]",
+              _named(("knee_torque_Nm", "knee torque", "#b0306a", 1.0)),
+              _named_pinned(("knee_torque_Nm", "pinned torque", 1.0))),
+    ChartSpec("speed", "Joint speed [rad/s] against the servo limit", _speeds),
+)
+
+
+class Plots:
+    """The charts of :data:`CHARTS` in the current GUI container of ``gui``."""
+
+    def __init__(self, gui: Any, robot: Any, *, max_points: int = 500):
+        import viser.uplot as up
+
+        self._up = up
+        self.gui = gui
+        self.robot = robot
+        self.max_points = int(max_points)
+        self._plan: Any = None
+        self._pinned: Any = None
+        self._base: dict[str, tuple[tuple[np.ndarray, ...], int]] = {}
+        self._time = 0.0
+        self.handles: dict[str, Any] = {}
+        self._note = gui.add_markdown("*The charts appear with the first plan.*")
+        empty = (np.zeros(2), np.zeros(2))
+        for spec in CHARTS:
+            self.handles[spec.key] = gui.add_uplot(
+                data=empty, series=(up.Series(label="t [s]"), up.Series(label="…")), title=spec.title,
+                scales={"x": up.Scale(time=False, auto=True)}, aspect=1.6, visible=False)
+
+    @property
+    def available(self) -> list[str]:
+        """Keys of the charts the shown plan has data for."""
+        return [k for k, h in self.handles.items() if h.visible]
+
+    def show(self, plan: Any, pinned: Any | None = None) -> None:
+        """Draw ``plan`` (and ``pinned`` dashed) in every chart it has data for."""
+        self._plan, self._pinned = plan, pinned
+        up = self._up
+        idx = pv.decimation(plan.n, self.max_points)
+        t = np.asarray(plan.t, dtype=float)[idx]
+        for spec in CHARTS:
+            h = self.handles[spec.key]
+            curves = spec.curves(plan, self.robot)
+            if not curves:
+                h.visible = False
+                continue
+            if pinned is not None and spec.pinned is not None:
+                extra = spec.pinned(pinned, self.robot) or []
+                for label, values, color, dash in extra:
+                    curves = curves + [(label, _resample(np.asarray(pinned.t), values, t), color, dash)]
+            sampled = [np.asarray(v, dtype=float)[idx] if len(v) == plan.n else v for _, v, _, _ in curves]
+            series = [up.Series(label="t [s]")]
+            for label, _, color, dash in curves:
+                s = up.Series(label=label, stroke=color, width=1.5, points=up.Series_Points(show=False))
+                if dash:
+                    s["dash"] = dash
+                series.append(s)
+            series.append(up.Series(label="now", stroke="rgba(225,25,25,0.7)", width=1.0, scale="now",
+                                    points=up.Series_Points(show=False)))
+            self._base[spec.key] = (tuple([t] + [_finite(s) for s in sampled]), len(t))
+            data = self._base[spec.key][0] + (self._marker(t),)
+            h.series = tuple(series)
+            h.scales = {"x": up.Scale(time=False, auto=True), "now": up.Scale(auto=False, range=(0.02, 1.0))}
+            h.axes = (up.Axis(), up.Axis(), up.Axis(scale="now", show=False))
+            h.data = data
+            h.visible = True
+        self._note.content = ("Hover a chart to read values; drag to zoom, double-click to reset. "
+                              "The thin red line is the playback time." +
+                              ("  Dashed grey: the pinned plan." if pinned is not None else ""))
+
+    def set_time(self, t: float) -> None:
+        """Move the playback-time marker of every chart to ``t`` [s]."""
+        self._time = float(t)
+        for key, (base, _) in self._base.items():
+            h = self.handles[key]
+            if h.visible:
+                h.data = base + (self._marker(base[0]),)
+
+    def _marker(self, t: np.ndarray) -> np.ndarray:
+        m = np.zeros(len(t))
+        if len(t):
+            m[int(np.argmin(np.abs(t - self._time)))] = 1.0
+        return m
+
+
+def _finite(values: np.ndarray) -> np.ndarray:
+    v = np.asarray(values, dtype=float)
+    return np.where(np.isfinite(v), v, 0.0)
+
+
+def _resample(t_src: np.ndarray, values: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """``values`` on ``t_src`` interpolated at ``t``, held at the last value beyond its end."""
+    values = np.asarray(values, dtype=float)
+    if len(t_src) < 2:
+        return np.full(len(t), values[0] if len(values) else 0.0)
+    return np.interp(t, t_src, values)

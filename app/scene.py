@@ -1,0 +1,525 @@
+"""The 3D scene of a plan: the robot walking, its footprints, the ZMP and COG traces, and the limits it breaks.
+
+:class:`PlanScene` draws on a :class:`viser.ViserServer` (every browser) or a
+:class:`viser.ClientHandle` (one browser tab).  Scene nodes (CONTRACT):
+
+=========================  ====================================================================
+``/robot``                 the URDF (``viser.extras.ViserUrdf``) under a frame holding the waist pose
+``/footprints``            every sole on the floor (left and right in two colours), the loaded one(s) highlighted
+``/traces/zmp_ref``        the planner's reference ZMP on the floor
+``/traces/zmp``            the multi-body ZMP (Kurazume Eqs. 7–8) on the floor; red where it leaves the support polygon
+``/traces/com``            the centre of gravity, in 3D; ``/traces/com_floor`` its floor projection
+``/current/...``           at the playback time: support polygon, ZMP point, COG, the COG–ZMP line and the
+                           support knee's axis (the two lines whose distance D1 is the Knee Stretch Index,
+                           KSI = D1/L, Kurazume Sec. III), red markers at joints beyond their range or speed
+``/pinned/...``            a pinned plan for comparison: its traces, footprints and a translucent robot
+=========================  ====================================================================
+
+All names are prefixed with ``root`` (default ``""``).  Every update of a
+frame goes inside ``target.atomic()`` so the browser applies it at once;
+calls are serialised by an internal lock, so one object may be driven from
+several threads.
+"""
+from __future__ import annotations
+
+import functools
+import threading
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import planview as pv
+
+# RGB colours of the scene (0-255).
+LEFT = (40, 110, 220)
+RIGHT = (30, 160, 90)
+ZMP = (130, 50, 190)
+ZMP_REF = (60, 60, 60)
+COM = (235, 135, 20)
+COM_FLOOR = (245, 190, 120)
+VIOLATION = (225, 25, 25)
+KNEE_AXIS = (0, 150, 170)
+SUPPORT = (20, 20, 20)
+PINNED = (120, 120, 135)
+PINNED_ZMP = (190, 120, 220)
+
+#: at most this many points in one floor trace (longer plans are thinned for drawing only)
+MAX_TRACE_POINTS = 4000
+#: at most this many frames checked for joint-limit marker positions along the path
+MAX_VIOLATION_FRAMES = 300
+
+_FLOOR_LIFT = {"footprints": 0.0004, "support": 0.0008, "com_floor": 0.0012, "zmp_ref": 0.0016, "zmp": 0.002,
+               "polygon": 0.0024}
+
+
+def load_urdf(urdf_path: Path) -> Any:
+    """A yourdfpy URDF with its visual meshes, ``package://`` and relative mesh paths resolved beside the file."""
+    import yourdfpy
+
+    urdf_path = Path(urdf_path)
+    return yourdfpy.URDF.load(str(urdf_path), build_scene_graph=True, load_meshes=True,
+                              build_collision_scene_graph=False, load_collision_meshes=False,
+                              filename_handler=functools.partial(resolve_mesh_path, folder=urdf_path.parent))
+
+
+def resolve_mesh_path(fname: str, folder: Path) -> str:
+    """A mesh file name of a URDF → a path beside the URDF.
+
+    ``package://pkg/meshes/a.stl`` is looked up as ``meshes/a.stl`` and
+    ``pkg/meshes/a.stl`` under the URDF's folder and its parent; other names
+    relative to the folder.  Unresolved names are returned unchanged (yourdfpy
+    then skips that mesh with a warning).
+    """
+    import yourdfpy
+
+    folder = Path(folder)
+    text = str(fname)
+    for prefix in ("package://", "file://"):
+        if text.startswith(prefix):
+            rest = text[len(prefix):]
+            parts = Path(rest).parts
+            candidates = [folder / rest, folder.parent / rest]
+            if len(parts) > 1:
+                candidates.insert(0, folder / Path(*parts[1:]))
+            for c in candidates:
+                if c.is_file():
+                    return str(c)
+            break
+    return yourdfpy.filename_handler_magic(text, dir=str(folder))
+
+
+class UrdfPoser:
+    """Poses a ``ViserUrdf`` from precomputed joint transforms (a cheap per-frame update).
+
+    ``ViserUrdf.update_cfg`` walks the URDF's scene graph every frame; here
+    each moving joint's parent→child transform ``T = T_origin · T_motion(q)``
+    (a rotation by ``q`` [rad] about the joint axis, or a translation by ``q``
+    [m] along it; mimic joints follow ``multiplier·q + offset``) is computed
+    for every frame of a plan at once, and a frame only assigns the stored
+    poses.  Falls back to ``update_cfg`` where the viewer's joint frames are
+    not reachable.
+    """
+
+    def __init__(self, viser_urdf: Any):
+        self.viewer = viser_urdf
+        self.names = tuple(viser_urdf.get_actuated_joint_names())
+        frames = getattr(viser_urdf, "_joint_frames", None)
+        joints = getattr(viser_urdf, "_joint_map_values", None)
+        self.fast = frames is not None and joints is not None and len(frames) == len(joints) and len(frames) > 0
+        self._moving: list[tuple[Any, Any]] = []
+        if self.fast:
+            self._moving = [(j, f) for j, f in zip(joints, frames) if j.type != "fixed"]
+
+    def poses(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray] | np.ndarray:
+        """Per-frame poses for ``q`` (N, len(names)) [rad or m]: (N,K,4) wxyz and (N,K,3) positions."""
+        q = np.atleast_2d(np.asarray(q, dtype=float))
+        if not self.fast:
+            return q
+        col = {name: k for k, name in enumerate(self.names)}
+        n = q.shape[0]
+        wxyz = np.empty((n, len(self._moving), 4))
+        pos = np.empty((n, len(self._moving), 3))
+        for k, (joint, _) in enumerate(self._moving):
+            value = _joint_value(joint, q, col)
+            origin = np.eye(4) if joint.origin is None else np.asarray(joint.origin, dtype=float)
+            axis = np.asarray(joint.axis if joint.axis is not None else (1.0, 0.0, 0.0), dtype=float)
+            axis = axis / (np.linalg.norm(axis) or 1.0)
+            q_o = _quat_from_matrix(origin[:3, :3])
+            if joint.type in ("revolute", "continuous"):
+                half = 0.5 * value
+                q_m = np.concatenate([np.cos(half)[:, None], np.sin(half)[:, None] * axis[None]], axis=1)
+                wxyz[:, k] = _quat_mul(np.broadcast_to(q_o, q_m.shape), q_m)
+                pos[:, k] = origin[:3, 3]
+            elif joint.type == "prismatic":
+                wxyz[:, k] = q_o
+                pos[:, k] = origin[:3, 3] + (origin[:3, :3] @ axis)[None] * value[:, None]
+            else:  # floating / planar joints are not driven by a plan: keep the origin
+                wxyz[:, k] = q_o
+                pos[:, k] = origin[:3, 3]
+        return wxyz, pos
+
+    def apply(self, poses: tuple[np.ndarray, np.ndarray] | np.ndarray, i: int) -> None:
+        """Pose the viewer at frame ``i`` of :meth:`poses`' result."""
+        if not self.fast:
+            self.viewer.update_cfg(poses[i])
+            return
+        wxyz, pos = poses
+        for k, (_, frame) in enumerate(self._moving):
+            frame.wxyz = wxyz[i, k]
+            frame.position = pos[i, k]
+
+
+def _joint_value(joint: Any, q: np.ndarray, col: dict[str, int]) -> np.ndarray:
+    mimic = getattr(joint, "mimic", None)
+    if mimic is not None and mimic.joint in col:
+        mult = 1.0 if mimic.multiplier is None else float(mimic.multiplier)
+        off = 0.0 if mimic.offset is None else float(mimic.offset)
+        return mult * q[:, col[mimic.joint]] + off
+    if joint.name in col:
+        return q[:, col[joint.name]]
+    return np.zeros(q.shape[0])
+
+
+def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Hamilton product of (…,4) wxyz quaternions."""
+    aw, ax, ay, az = np.moveaxis(a, -1, 0)
+    bw, bx, by, bz = np.moveaxis(b, -1, 0)
+    return np.stack([aw * bw - ax * bx - ay * by - az * bz,
+                     aw * bx + ax * bw + ay * bz - az * by,
+                     aw * by - ax * bz + ay * bw + az * bx,
+                     aw * bz + ax * by - ay * bx + az * bw], axis=-1)
+
+
+def _quat_from_matrix(r: np.ndarray) -> np.ndarray:
+    from viser import transforms as tf
+
+    return np.asarray(tf.SO3.from_matrix(r).wxyz, dtype=float)
+
+
+@dataclass
+class _PlanData:
+    """Everything about one plan that the per-frame update needs, computed once."""
+
+    plan: Any
+    q: np.ndarray                 # (N, J_urdf) joints in the URDF viewer's order
+    poses: Any                    # UrdfPoser.poses(q)
+    margin: np.ndarray            # (N,) ZMP margin [m]
+    knee_side: np.ndarray         # (N,) "left" | "right": the leg whose knee axis is drawn
+    bad_joints: np.ndarray        # (N, J) joint beyond its range or speed
+    footprints: list[pv.Footprint]
+
+
+class PlanScene:
+    """A plan drawn in a viser scene; see the module docstring for the node names.
+
+    ``target`` is a ``viser.ViserServer`` or a ``viser.ClientHandle``;
+    ``robot`` a :class:`robots.Robot`.
+    """
+
+    def __init__(self, target: Any, robot: Any, *, root: str = ""):
+        from viser.extras import ViserUrdf
+
+        self.target = target
+        self.robot = robot
+        self.root = root.rstrip("/")
+        self._lock = threading.RLock()
+        self._scene = target.scene
+        self._kin = pv.JointKinematics(robot)
+        self._current: _PlanData | None = None
+        self._pinned: _PlanData | None = None
+        self._ghost: Any = None
+        self._support_key: tuple | None = None
+        self._time = 0.0
+        self._knee_cols = {side: robot.column(leg.knee) for side, leg in robot.legs.items()}
+        s = self._scene
+        s.add_grid(self._n("/floor"), width=4.0, height=4.0, plane="xy", cell_size=0.05, section_size=0.25,
+                   cell_color=(215, 215, 215), section_color=(170, 170, 170), plane_color=(250, 250, 250),
+                   plane_opacity=0.6, shadow_opacity=0.15, position=(0.0, 0.0, -0.0002))
+        self._base = s.add_frame(self._n("/robot"), show_axes=False)
+        self._urdf = ViserUrdf(target, load_urdf(robot.urdf_path), root_node_name=self._n("/robot"))
+        self._urdf_joints = tuple(self._urdf.get_actuated_joint_names())
+        self._poser = UrdfPoser(self._urdf)
+        s.add_frame(self._n("/footprints"), show_axes=False)
+        s.add_frame(self._n("/traces"), show_axes=False)
+        s.add_frame(self._n("/current"), show_axes=False)
+        self._nodes: dict[str, Any] = {}
+        height = max(float(robot.stand_com_height or 0.2), 0.05)
+        self._marker_radius = 0.02 * height / 0.2 * 0.35
+        self._place_initial_pose()
+
+    # -- names -----------------------------------------------------------
+    def _n(self, path: str) -> str:
+        return f"{self.root}{path}"
+
+    @property
+    def urdf_joint_names(self) -> tuple[str, ...]:
+        """The joints of the URDF viewer, in the order ``ViserUrdf.update_cfg`` takes them."""
+        return self._urdf_joints
+
+    @property
+    def plan(self) -> Any:
+        """The plan on screen (or None)."""
+        return None if self._current is None else self._current.plan
+
+    @property
+    def time(self) -> float:
+        return self._time
+
+    # -- public API ------------------------------------------------------
+    def show_plan(self, plan: Any, *, pinned: Any | None = None) -> None:
+        """Draw ``plan`` (a :class:`planners.GaitPlan`), and ``pinned`` (another plan) overlaid, at the current time."""
+        data = self._prepare(plan)
+        pdata = self._prepare(pinned) if pinned is not None else None
+        with self._lock:
+            with self.target.atomic():
+                self._current = data
+                self._support_key = None
+                self._draw_plan(data)
+                self._draw_pinned(pdata)
+                self._update_frame(self._time)
+
+    def set_pinned(self, pinned: Any | None) -> None:
+        """Overlay ``pinned`` (or remove the overlay with None), keeping the current plan."""
+        pdata = self._prepare(pinned) if pinned is not None else None
+        with self._lock:
+            with self.target.atomic():
+                self._draw_pinned(pdata)
+                self._update_frame(self._time)
+
+    def set_time(self, t: float) -> None:
+        """Pose the robot and the current-time markers at ``t`` [s] into the plan (clamped to it)."""
+        with self._lock:
+            with self.target.atomic():
+                self._update_frame(t)
+
+    def remove(self) -> None:
+        """Remove every node this scene added."""
+        with self._lock:
+            for name in ("/pinned", "/current", "/traces", "/footprints", "/robot", "/floor"):
+                try:
+                    self._scene.remove_by_name(self._n(name))
+                except Exception:  # the client may be gone already
+                    pass
+            self._nodes.clear()
+            self._ghost = None
+
+    # -- preparation (no scene calls) --------------------------------------
+    def _prepare(self, plan: Any) -> _PlanData:
+        robot = self.robot
+        n = int(plan.n)
+        q_plan = np.asarray(plan.q, dtype=float)
+        q_urdf = pv.reorder_columns(q_plan, pv.column_map(tuple(plan.joint_names), self._urdf_joints))
+        q_robot = pv.reorder_columns(q_plan, pv.column_map(tuple(plan.joint_names), robot.joint_names))
+        bad = pv.limit_violations(q_robot, robot.lower_limits, robot.upper_limits)
+        bad |= pv.speed_violations(q_robot, plan.dt, robot.velocity_limits)
+        margin = pv.zmp_margins(plan, robot.sole_length, robot.sole_width)
+        support = np.asarray(plan.support).astype(str)
+        knee_side = _knee_sides(support)
+        return _PlanData(plan=plan, q=q_urdf, poses=self._poser.poses(q_urdf), margin=margin, knee_side=knee_side, bad_joints=bad,
+                         footprints=pv.footprints(plan))
+
+    # -- drawing -----------------------------------------------------------
+    def _put(self, key: str, handle: Any) -> Any:
+        self._nodes[key] = handle
+        return handle
+
+    def _draw_plan(self, d: _PlanData) -> None:
+        s = self._scene
+        plan = d.plan
+        robot = self.robot
+        for side, color in (("left", LEFT), ("right", RIGHT)):
+            feet = [f for f in d.footprints if f.side == side]
+            verts, faces = _sole_mesh(feet, robot.sole_length, robot.sole_width, _FLOOR_LIFT["footprints"])
+            self._put(f"fp_{side}", s.add_mesh_simple(self._n(f"/footprints/{side}"), verts, faces, color=color,
+                                                      opacity=0.45, side="double", cast_shadow=False,
+                                                      receive_shadow=False, visible=len(feet) > 0))
+        outline = _sole_outlines(d.footprints, robot.sole_length, robot.sole_width, _FLOOR_LIFT["footprints"] + 1e-4)
+        colors = np.array([LEFT if f.side == "left" else RIGHT for f in d.footprints for _ in range(4)], dtype=np.uint8)
+        self._put("fp_outline", s.add_line_segments(
+            self._n("/footprints/outline"), outline, np.repeat(colors[:, None, :], 2, axis=1) if len(outline) else (0, 0, 0),
+            thickness=1.5, thickness_units="screen", visible=len(outline) > 0))
+        idx = pv.decimation(plan.n, MAX_TRACE_POINTS)
+        zmp_ref = _lift(np.asarray(plan.zmp_ref)[idx], _FLOOR_LIFT["zmp_ref"])
+        self._put("zmp_ref", s.add_line_segments(self._n("/traces/zmp_ref"), pv.polyline_segments(zmp_ref), ZMP_REF,
+                                                 thickness=2.0, thickness_units="screen"))
+        zmp = _lift(np.asarray(plan.zmp)[idx], _FLOOR_LIFT["zmp"])
+        segs = pv.polyline_segments(zmp)
+        outside = d.margin[idx] < 0
+        seg_bad = outside[:-1] | outside[1:]
+        seg_colors = np.where(seg_bad[:, None, None], np.array(VIOLATION, dtype=np.uint8),
+                              np.array(ZMP, dtype=np.uint8)).astype(np.uint8)
+        seg_colors = np.broadcast_to(seg_colors, segs.shape).copy() if len(segs) else np.array(ZMP, dtype=np.uint8)
+        self._put("zmp", s.add_line_segments(self._n("/traces/zmp"), segs, seg_colors, thickness=3.0,
+                                             thickness_units="screen"))
+        com = np.asarray(plan.com)[idx]
+        self._put("com", s.add_line_segments(self._n("/traces/com"), pv.polyline_segments(com), COM,
+                                             thickness=2.5, thickness_units="screen"))
+        self._put("com_floor", s.add_line_segments(self._n("/traces/com_floor"),
+                                                   pv.polyline_segments(_lift(com[:, :2], _FLOOR_LIFT["com_floor"])),
+                                                   COM_FLOOR, thickness=1.5, thickness_units="screen"))
+        bad_frames = np.flatnonzero(d.bad_joints.any(axis=1))
+        if len(bad_frames):
+            bad_frames = bad_frames[pv.decimation(len(bad_frames), MAX_VIOLATION_FRAMES)]
+            pos = self._kin.positions(np.asarray(plan.base), _plan_q_robot(plan, self.robot), bad_frames)
+            pts = pos[d.bad_joints[bad_frames]]
+        else:
+            pts = np.zeros((1, 3))
+        self._put("violations", s.add_point_cloud(self._n("/traces/violations"), pts.astype(np.float32), VIOLATION,
+                                                  point_size=self._marker_radius * 0.8, point_shape="circle",
+                                                  precision="float32", visible=len(bad_frames) > 0))
+        # current-time markers
+        r = self._marker_radius
+        self._put("cur_zmp", s.add_icosphere(self._n("/current/zmp"), radius=r, color=ZMP, cast_shadow=False))
+        self._put("cur_com", s.add_icosphere(self._n("/current/com"), radius=r * 1.2, color=COM, cast_shadow=False))
+        self._put("cur_com_floor", s.add_icosphere(self._n("/current/com_floor"), radius=r * 0.6, color=COM_FLOOR,
+                                                   cast_shadow=False))
+        self._put("cur_line", s.add_line_segments(self._n("/current/cog_zmp"), np.zeros((1, 2, 3)), COM,
+                                                  thickness=2.0, thickness_units="screen"))
+        self._put("cur_knee", s.add_line_segments(self._n("/current/knee_axis"), np.zeros((1, 2, 3)), KNEE_AXIS,
+                                                  thickness=4.0, thickness_units="screen"))
+        self._put("cur_polygon", s.add_line_segments(self._n("/current/support_polygon"), np.zeros((1, 2, 3)),
+                                                     SUPPORT, thickness=2.5, thickness_units="screen"))
+        self._put("cur_bad", s.add_point_cloud(self._n("/current/joint_limits"), np.zeros((1, 3), np.float32),
+                                               VIOLATION, point_size=r * 2.2, point_shape="circle",
+                                               precision="float32", visible=False))
+
+    def _draw_pinned(self, d: _PlanData | None) -> None:
+        s = self._scene
+        self._pinned = d
+        self._pinned_poses = None if d is None else d.poses
+        if d is None:
+            if "pin_zmp" in self._nodes or self._ghost is not None:
+                s.remove_by_name(self._n("/pinned"))
+            for key in [k for k in self._nodes if k.startswith("pin_")]:
+                del self._nodes[key]
+            self._ghost = None
+            return
+        plan = d.plan
+        idx = pv.decimation(plan.n, MAX_TRACE_POINTS)
+        outline = _sole_outlines(d.footprints, self.robot.sole_length, self.robot.sole_width,
+                                 _FLOOR_LIFT["footprints"] + 2e-4)
+        self._put("pin_fp", s.add_line_segments(self._n("/pinned/footprints"), outline if len(outline) else
+                                                np.zeros((1, 2, 3)), PINNED, thickness=1.5, thickness_units="screen",
+                                                visible=len(outline) > 0))
+        self._put("pin_zmp_ref", s.add_line_segments(
+            self._n("/pinned/traces/zmp_ref"),
+            pv.polyline_segments(_lift(np.asarray(plan.zmp_ref)[idx], _FLOOR_LIFT["zmp_ref"])), PINNED,
+            thickness=1.5, thickness_units="screen"))
+        self._put("pin_zmp", s.add_line_segments(
+            self._n("/pinned/traces/zmp"), pv.polyline_segments(_lift(np.asarray(plan.zmp)[idx], _FLOOR_LIFT["zmp"])),
+            PINNED_ZMP, thickness=2.5, thickness_units="screen"))
+        self._put("pin_com", s.add_line_segments(self._n("/pinned/traces/com"),
+                                                 pv.polyline_segments(np.asarray(plan.com)[idx]), PINNED,
+                                                 thickness=2.0, thickness_units="screen"))
+        same_robot = tuple(plan.joint_names) == tuple(self.robot.joint_names)
+        if same_robot and self._ghost is None:
+            from viser.extras import ViserUrdf
+
+            self._ghost_base = s.add_frame(self._n("/pinned/robot"), show_axes=False)
+            self._ghost = ViserUrdf(self.target, load_urdf(self.robot.urdf_path), root_node_name=self._n("/pinned/robot"),
+                                    mesh_color_override=(150, 150, 170, 0.35))
+            self._ghost_poser = UrdfPoser(self._ghost)
+        elif not same_robot and self._ghost is not None:
+            s.remove_by_name(self._n("/pinned/robot"))
+            self._ghost = None
+
+    def _place_initial_pose(self) -> None:
+        """Stand the robot on the floor at the zero pose before any plan arrives."""
+        soles = self.robot.zero_pose_soles
+        z = -min(float(p[2]) for p in soles.values())
+        with self.target.atomic():
+            self._base.position = (0.0, 0.0, z)
+            self._urdf.update_cfg(np.zeros(len(self._urdf_joints)))
+
+    def _update_frame(self, t: float) -> None:
+        d = self._current
+        if d is None:
+            return
+        plan = d.plan
+        i = pv.frame_index(plan.n, plan.dt, t)
+        self._time = float(min(max(t, 0.0), plan.duration))
+        base = np.asarray(plan.base[i], dtype=float)
+        self._base.position = base[:3]
+        self._base.wxyz = _unit_quat(base[3:7])
+        self._poser.apply(d.poses, i)
+        nodes = self._nodes
+        zmp = np.asarray(plan.zmp[i], dtype=float)
+        com = np.asarray(plan.com[i], dtype=float)
+        outside = bool(d.margin[i] < 0)
+        nodes["cur_zmp"].position = (zmp[0], zmp[1], _FLOOR_LIFT["zmp"] + 0.001)
+        nodes["cur_zmp"].color = VIOLATION if outside else ZMP
+        nodes["cur_com"].position = com
+        nodes["cur_com_floor"].position = (com[0], com[1], _FLOOR_LIFT["com_floor"])
+        nodes["cur_line"].points = np.array([[com, [zmp[0], zmp[1], 0.0]]], dtype=np.float32)
+        q_robot = _plan_q_robot_row(plan, self.robot, i)
+        positions, axes = self._kin.joints(base, q_robot)
+        side = str(d.knee_side[i])
+        k = self._knee_cols[side]
+        half = 0.6 * max(self.robot.sole_width, 0.03)
+        nodes["cur_knee"].points = pv.knee_axis_segment(positions[k], axes[k], half)[None].astype(np.float32)
+        bad = d.bad_joints[i]
+        if bad.any():
+            nodes["cur_bad"].points = positions[bad].astype(np.float32)
+            nodes["cur_bad"].colors = np.tile(np.array(VIOLATION, dtype=np.uint8), (int(bad.sum()), 1))
+            nodes["cur_bad"].visible = True
+        elif nodes["cur_bad"].visible:
+            nodes["cur_bad"].visible = False
+        support = str(plan.support[i])
+        feet = {s: np.asarray(plan.feet[s][i], dtype=float) for s in pv.SIDES if s in plan.feet}
+        key = (support,) + tuple(np.round(np.concatenate(list(feet.values())), 4))
+        if key != self._support_key:
+            self._support_key = key
+            poly = pv.support_polygon(feet, support, self.robot.sole_length, self.robot.sole_width)
+            closed = _lift(poly, _FLOOR_LIFT["polygon"])
+            nodes["cur_polygon"].points = np.stack([closed, np.roll(closed, -1, axis=0)], axis=1).astype(np.float32)
+            loaded = [s for s in pv.SIDES if s in feet and support in (s, "double")]
+            verts, faces = _sole_mesh([pv.Footprint(s, feet[s][0], feet[s][1], feet[s][3], 0, 0) for s in loaded],
+                                      self.robot.sole_length, self.robot.sole_width, _FLOOR_LIFT["support"])
+            color = LEFT if loaded == ["left"] else RIGHT if loaded == ["right"] else (90, 90, 200)
+            nodes["fp_support"] = self._scene.add_mesh_simple(
+                self._n("/footprints/support"), verts, faces, color=tuple(int(0.75 * c) for c in color),
+                opacity=0.9, side="double", cast_shadow=False, receive_shadow=False)
+        if self._ghost is not None and self._pinned is not None:
+            p = self._pinned.plan
+            j = pv.frame_index(p.n, p.dt, t)
+            gb = np.asarray(p.base[j], dtype=float)
+            self._ghost_base.position = gb[:3]
+            self._ghost_base.wxyz = _unit_quat(gb[3:7])
+            self._ghost_poser.apply(self._pinned_poses, j)
+
+
+def _knee_sides(support: np.ndarray) -> np.ndarray:
+    """The leg whose knee is drawn each frame: the support leg; in double support the last (else next) support leg."""
+    out = np.array(["left"] * len(support), dtype=object)
+    single = np.isin(support, ("left", "right"))
+    if not single.any():
+        return out
+    idx = np.where(single, np.arange(len(support)), -1)
+    last = np.maximum.accumulate(idx)
+    first = np.flatnonzero(single)[0]
+    last = np.where(last < 0, first, last)
+    return support[last].astype(object)
+
+
+def _plan_q_robot(plan: Any, robot: Any) -> np.ndarray:
+    return pv.reorder_columns(np.asarray(plan.q), pv.column_map(tuple(plan.joint_names), robot.joint_names))
+
+
+def _plan_q_robot_row(plan: Any, robot: Any, i: int) -> np.ndarray:
+    if tuple(plan.joint_names) == tuple(robot.joint_names):
+        return np.asarray(plan.q[i], dtype=float)
+    return _plan_q_robot(plan, robot)[i]
+
+
+def _unit_quat(q: np.ndarray) -> np.ndarray:
+    n = float(np.linalg.norm(q))
+    return q / n if n > 0 else np.array([1.0, 0.0, 0.0, 0.0])
+
+
+def _lift(xy: np.ndarray, z: float) -> np.ndarray:
+    xy = np.asarray(xy, dtype=float)
+    return np.concatenate([xy[:, :2], np.full((len(xy), 1), z)], axis=1)
+
+
+def _sole_mesh(feet: list[pv.Footprint], length: float, width: float, z: float) -> tuple[np.ndarray, np.ndarray]:
+    """Flat rectangles (2 triangles each) for footprints: vertices (4F,3), faces (2F,3)."""
+    if not feet:
+        return np.zeros((3, 3), np.float32), np.array([[0, 1, 2]], np.uint32)
+    arr = np.array([[f.x, f.y, 0.0, f.yaw] for f in feet])
+    corners = pv.sole_corners(arr, length, width)                       # (F,4,2)
+    verts = np.concatenate([corners, np.full(corners.shape[:2] + (1,), z)], axis=2).reshape(-1, 3)
+    base = 4 * np.arange(len(feet))[:, None]
+    faces = np.concatenate([base + [0, 1, 2], base + [0, 2, 3]]).astype(np.uint32)
+    return verts.astype(np.float32), faces
+
+
+def _sole_outlines(feet: list[pv.Footprint], length: float, width: float, z: float) -> np.ndarray:
+    """(4F,2,3) outline segments of footprints."""
+    if not feet:
+        return np.zeros((0, 2, 3))
+    arr = np.array([[f.x, f.y, 0.0, f.yaw] for f in feet])
+    corners = pv.sole_corners(arr, length, width)
+    pts = np.concatenate([corners, np.full(corners.shape[:2] + (1,), z)], axis=2)     # (F,4,3)
+    return np.stack([pts, np.roll(pts, -1, axis=1)], axis=2).reshape(-1, 2, 3)

@@ -1,0 +1,256 @@
+"""A bounded planning pool shared fairly by every browser tab.
+
+Rules (each session is one ``key``):
+
+* one pending request per key — a newer request replaces the pending one
+  (the newest slider value wins, a storm of edits collapses into one plan);
+* a key runs on at most one worker at a time, and keys take turns in the
+  order they asked (round robin), so one busy tab cannot starve the rest;
+* at most ``workers`` plans run at once (default: the number of cores, at most 2);
+* a request superseded while running is cancelled through the planner's
+  ``cancel`` event if it is in its iterative stage (or has run longer than
+  ``patience`` seconds); otherwise it finishes, its result is still shown
+  (live feedback while a slider is dragged) and its iterative stage is skipped.
+
+A request runs in up to two stages: when the planner has an ``iterations``
+parameter that may be 0, first the analytic plan (``iterations = 0``), at
+once, then the full plan with progress reports; intermediate motions that a
+planner reports (:class:`planners.Progress` ``.motion``) are evaluated and
+delivered at most every ``stream_interval`` seconds.
+"""
+from __future__ import annotations
+
+import collections
+import os
+import threading
+import time
+import traceback
+from collections.abc import Callable, Hashable
+from dataclasses import dataclass, field
+from typing import Any
+
+from planners import registry
+from planners.errors import PlanCancelled
+
+#: what a request calls back with: (plan, final, seq) / (progress, seq) / (error, seq)
+ResultCallback = Callable[[Any, bool, int], None]
+ProgressCallback = Callable[[Any, int], None]
+ErrorCallback = Callable[[BaseException, int], None]
+
+
+@dataclass
+class PlanRequest:
+    """One planning request of a session: ``robot`` (a :class:`robots.Robot`), ``planner`` name, ``values``."""
+
+    robot: Any
+    planner: str
+    values: dict[str, Any]
+    seq: int = 0
+    on_result: ResultCallback | None = None
+    on_progress: ProgressCallback | None = None
+    on_error: ErrorCallback | None = None
+    quick_first: bool = True
+
+
+@dataclass
+class _Job:
+    key: Hashable
+    request: PlanRequest
+    cancel: threading.Event = field(default_factory=threading.Event)
+    superseded: bool = False
+    stage: str = "waiting"          # waiting | quick | iterate
+    started: float = 0.0
+
+
+class PlanningPool:
+    """Worker threads that run :func:`planners.plan` for many sessions; see the module docstring."""
+
+    def __init__(self, workers: int | None = None, *, patience: float = 1.0, stream_interval: float = 0.3,
+                 plan_fn: Callable[..., Any] | None = None):
+        cores = os.cpu_count() or 1
+        self.workers = max(1, min(int(workers) if workers else min(2, cores), cores))
+        self.patience = float(patience)
+        self.stream_interval = float(stream_interval)
+        self._plan_fn = plan_fn
+        self._cond = threading.Condition()
+        self._pending: dict[Hashable, PlanRequest] = {}
+        self._ready: collections.deque[Hashable] = collections.deque()
+        self._running: dict[Hashable, _Job] = {}
+        self._stopping = False
+        self.completed = 0
+        self.cancelled = 0
+        self.failed = 0
+        self._threads = [threading.Thread(target=self._loop, name=f"planner-{k}", daemon=True)
+                         for k in range(self.workers)]
+        for t in self._threads:
+            t.start()
+
+    # -- public ------------------------------------------------------------
+    def submit(self, key: Hashable, request: PlanRequest) -> None:
+        """Queue ``request`` for ``key``, replacing its pending request and superseding its running one."""
+        with self._cond:
+            if self._stopping:
+                return
+            self._pending[key] = request
+            job = self._running.get(key)
+            if job is not None:
+                job.superseded = True
+                if job.stage == "iterate" or (time.monotonic() - job.started) > self.patience:
+                    job.cancel.set()
+            elif key not in self._ready:
+                self._ready.append(key)
+            self._cond.notify()
+
+    def forget(self, key: Hashable) -> None:
+        """Drop ``key``'s pending request and cancel its running one (a tab that closed)."""
+        with self._cond:
+            self._pending.pop(key, None)
+            try:
+                self._ready.remove(key)
+            except ValueError:
+                pass
+            job = self._running.get(key)
+            if job is not None:
+                job.superseded = True
+                job.cancel.set()
+
+    def busy(self, key: Hashable) -> bool:
+        """Whether ``key`` has a request waiting or running."""
+        with self._cond:
+            return key in self._pending or key in self._running
+
+    def idle(self) -> bool:
+        with self._cond:
+            return not self._pending and not self._running
+
+    def shutdown(self, timeout: float = 5.0) -> None:
+        """Cancel everything and stop the workers."""
+        with self._cond:
+            self._stopping = True
+            self._pending.clear()
+            self._ready.clear()
+            for job in self._running.values():
+                job.cancel.set()
+            self._cond.notify_all()
+        deadline = time.monotonic() + timeout
+        for t in self._threads:
+            t.join(max(0.0, deadline - time.monotonic()))
+
+    # -- workers -----------------------------------------------------------
+    def _loop(self) -> None:
+        while True:
+            with self._cond:
+                while not self._stopping and not self._ready:
+                    self._cond.wait()
+                if self._stopping:
+                    return
+                key = self._ready.popleft()
+                request = self._pending.pop(key, None)
+                if request is None:
+                    continue
+                job = _Job(key, request, started=time.monotonic())
+                self._running[key] = job
+            try:
+                self._run(job)
+            finally:
+                with self._cond:
+                    self._running.pop(key, None)
+                    if key in self._pending and key not in self._ready:
+                        self._ready.append(key)   # at the back: the other keys go first
+                        self._cond.notify()
+
+    def _plan(self, *args: Any, **kwargs: Any) -> Any:
+        fn = self._plan_fn or registry.plan
+        return fn(*args, **kwargs)
+
+    def _run(self, job: _Job) -> None:
+        req = job.request
+        try:
+            spec = registry.get_planner(req.planner)
+            quick = _quick_values(spec, req.values) if req.quick_first else None
+            if quick is not None:
+                job.stage = "quick"
+                result = self._plan(req.robot, spec, quick, cancel=job.cancel)
+                _call(req.on_result, result, False, req.seq)
+                with self._cond:
+                    if job.superseded:
+                        self.cancelled += 1
+                        return
+                    job.stage = "iterate"
+            else:
+                job.stage = "quick"       # single stage: allowed to finish unless it runs long
+            result = self._plan(req.robot, spec, req.values, cancel=job.cancel,
+                                on_progress=self._progress_relay(job, spec))
+            self.completed += 1
+            _call(req.on_result, result, True, req.seq)
+        except PlanCancelled:
+            self.cancelled += 1
+        except BaseException as exc:  # any failure of a planner is reported, never raised into the pool
+            if job.cancel.is_set():
+                self.cancelled += 1
+                return
+            self.failed += 1
+            if req.on_error is not None:
+                _call(req.on_error, exc, req.seq)
+            else:
+                traceback.print_exc()
+
+    def _progress_relay(self, job: _Job, spec: Any) -> Callable[[Any], None]:
+        req = job.request
+        last = [0.0]
+        params: list[dict[str, Any] | None] = [None]
+
+        def relay(progress: Any) -> None:
+            _call(req.on_progress, progress, req.seq)
+            motion = getattr(progress, "motion", None)
+            now = time.monotonic()
+            if motion is None or req.on_result is None or now - last[0] < self.stream_interval:
+                return
+            last[0] = now
+            try:
+                from planners.evaluate import evaluate
+                from planners.params import resolve
+
+                if params[0] is None:
+                    params[0] = resolve(spec.params, req.values, robot=req.robot, planner=spec.name)
+                job.cancel.is_set() and _raise_cancelled()
+                partial = evaluate(req.robot, motion, planner=spec.name, params=params[0])
+            except PlanCancelled:
+                raise
+            except Exception:
+                return                    # an intermediate motion that cannot be evaluated is simply not shown
+            _call(req.on_result, partial, False, req.seq)
+
+        return relay
+
+
+def _raise_cancelled() -> None:
+    raise PlanCancelled()
+
+
+def _quick_values(spec: Any, values: dict[str, Any]) -> dict[str, Any] | None:
+    """``values`` with ``iterations = 0`` when that gives a quicker analytic plan, else None."""
+    try:
+        p = spec.param("iterations")
+    except KeyError:
+        return None
+    if p.is_choice or (p.min is not None and p.min > 0):
+        return None
+    current = values.get("iterations", p.default)
+    try:
+        if float(current) <= 0:
+            return None
+    except (TypeError, ValueError):
+        return None
+    return {**values, "iterations": 0}
+
+
+def _call(fn: Callable[..., None] | None, *args: Any) -> None:
+    if fn is None:
+        return
+    try:
+        fn(*args)
+    except PlanCancelled:
+        raise
+    except Exception:
+        traceback.print_exc()

@@ -1,0 +1,503 @@
+"""The sway compensation trajectory (Kurazume Sec. II-A, Eqs. 1–6).
+
+Single-mass model at constant height ``z_g``: ZMP = COG − A · COG'' with
+``A = z_g / g`` (Eq. 1).  Within a segment the ZMP lies on a line joining the
+centres of two soles, ``x cos θ + y sin θ = d`` (Eq. 2), and the COG is
+
+    x_g = C1x e^{t/√A} + C2x e^{−t/√A} + a2 t² + a1 t + a0        (Eq. 4)
+    y_g = C1y e^{t/√A} + C2y e^{−t/√A} + b2 t² + b1 t + b0        (Eq. 5)
+
+so that the ZMP ``(a2 t² + a1 t + a0 − 2A a2, b2 t² + b1 t + b0 − 2A b2)``
+is a quadratic in time (the exponentials cancel).  Eq. 6 — the ZMP stays on
+the line — is built in by writing the line through the sole centres ``P_a``,
+``P_b`` as ``ZMP = P_a + s(t) (P_b − P_a)`` with ``s = s0 + s1 t + s2 t²``:
+then ``a2 = Δx s2``, ``a1 = Δx s1``, ``a0 = x_a + Δx (s0 + 2A s2)`` and likewise
+for ``b`` with ``Δy`` (planner-math note A1).  Each segment has seven
+unknowns ``(C1x, C2x, C1y, C2y, s0, s1, s2)``; for conditioning the growing
+exponential is written ``e^{(t − T)/√A}`` (paper's ``C1 = C1x e^{−T/√A}``,
+see :meth:`Segment.paper_coefficients`).
+
+Which reading is implemented
+----------------------------
+* **Sway width** ``W`` is the peak-to-peak lateral sway of the COG: in steady
+  walking the COG passes ``y = ±W/2`` with zero lateral speed at the middle of
+  each single support (note A1, item C1).
+* **Walking speed**: the COG advances one ``step_length`` per ``step_period``
+  and is above the sole centre (in x) at mid single support.
+* **Lines**: the time between two mid single supports is a *window* whose ZMP
+  line joins the two sole centres (the support line moves step by step, note
+  A1).  Start and stop use the lateral line between the standing feet.
+* The normal component of the COG to a window's line obeys ``η = A η̈`` whatever
+  the ZMP does (note A1's lemma), so in steady walking the forward COG speed at
+  mid single support is forced:  ``V_b = ω coth(ωT/2) · S (w − W) / (2w)``
+  (ω = 1/√A, T the step period, S the step length, w the tread) — the same
+  value as the note's periodic closed form.
+* **Improvement on the note's caveat** (its start block let the ZMP leave the
+  first sole): each window is split at the single/double support boundaries,
+  so the ZMP is piecewise quadratic (still Eqs. 4–5 per piece), continuous
+  everywhere, and chosen by least squares to stay at the support-sole centre
+  in single support and to travel between the soles in double support;
+  only the two linear "moment" conditions that the dynamics impose are hard.
+  The start is an initial double support (the weight shift) and the stop a
+  final double support, so the ZMP never has to leave the support polygon
+  to start or stop the robot (for consistent parameters).
+
+Steady walking windows are solved once and repeated (mirror symmetry); the
+start (windows 0–2) and the stop (the last three) are each solved as one
+equality-constrained least-squares problem from rest to the periodic state
+and back to rest; walks of fewer than five steps are solved in one piece.
+
+Turning is the coordinate transformation of Sec. II-A, applied afterwards
+(:class:`planners.footsteps.PathMap`): the trajectories are computed in
+straight coordinates ``(u, y)`` with the progress ``u`` in steps (x = S u) —
+the solution in ``u`` does not depend on ``S`` — and mapped to the world.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from .errors import ParamError
+from .footsteps import Footsteps
+
+GRAVITY = 9.81  # [m/s²]
+
+# Least-squares weights (dimensionless, relative to single-support ZMP tracking).
+W_DOUBLE = 0.02      # ZMP tracking in double support: the ZMP may travel freely between the soles
+W_CURVE = 1e-4       # ZMP acceleration (s2) smoothness, per (step period)⁴
+W_SWAY = 1.0         # soft sway-width conditions inside the start/stop blocks
+START_WINDOWS = 3    # windows from rest to the first periodic state
+STOP_WINDOWS = 3     # windows from the last periodic state to rest
+
+_GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(6)
+
+
+@dataclass(frozen=True)
+class Segment:
+    """One segment of the trajectory, in straight coordinates (u [steps] or x [m], y [m]).
+
+    ``t0`` start [s], ``duration`` [s]; ``a``, ``b`` the sole centres that the
+    ZMP line joins; ``coef`` = (C1u, C2u, C1y, C2y, s0, s1, s2) for the local
+    time τ = t − t0 ∈ [0, duration]; ``A`` = z_g/g [s²]; ``phase`` "single"
+    or "double"; ``window`` the window number.
+    """
+
+    t0: float
+    duration: float
+    a: np.ndarray
+    b: np.ndarray
+    coef: np.ndarray
+    A: float
+    phase: str
+    window: int
+
+    @property
+    def omega(self) -> float:
+        return 1.0 / math.sqrt(self.A)
+
+    def s(self, tau: np.ndarray) -> np.ndarray:
+        c = self.coef
+        return c[4] + c[5] * tau + c[6] * tau ** 2
+
+    def zmp(self, tau: np.ndarray) -> np.ndarray:
+        """ZMP on the line, (n,2)."""
+        tau = np.asarray(tau, dtype=float)
+        return self.a + self.s(tau)[:, None] * (self.b - self.a)
+
+    def cog(self, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """COG position, velocity and acceleration, each (n,2), from Eqs. 4–5."""
+        tau = np.asarray(tau, dtype=float)
+        c = self.coef
+        w, T, A = self.omega, self.duration, self.A
+        e1 = np.exp(w * (tau - T))
+        e2 = np.exp(-w * tau)
+        d = self.b - self.a
+        poly = c[4] + 2 * A * c[6] + c[5] * tau + c[6] * tau ** 2
+        dpoly = c[5] + 2 * c[6] * tau
+        ddpoly = np.full_like(tau, 2 * c[6])
+        pos = np.empty((tau.size, 2))
+        vel = np.empty_like(pos)
+        acc = np.empty_like(pos)
+        for i, (k1, k2) in enumerate(((0, 1), (2, 3))):
+            pos[:, i] = c[k1] * e1 + c[k2] * e2 + self.a[i] + d[i] * poly
+            vel[:, i] = w * (c[k1] * e1 - c[k2] * e2) + d[i] * dpoly
+            acc[:, i] = w * w * (c[k1] * e1 + c[k2] * e2) + d[i] * ddpoly
+        return pos, vel, acc
+
+    def line(self) -> tuple[float, float]:
+        """The line of Eq. 2, ``x cos θ + y sin θ = d``: returns (θ, d)."""
+        d = self.b - self.a
+        theta = math.atan2(d[0], -d[1])  # normal (cos θ, sin θ) ⟂ (b − a)
+        n = np.array([math.cos(theta), math.sin(theta)])
+        return theta, float(n @ self.a)
+
+    def paper_coefficients(self) -> dict[str, float]:
+        """The coefficients of Eqs. 4–5 with t from the segment start:
+        C1x, C2x, a2, a1, a0, C1y, C2y, b2, b1, b0."""
+        c = self.coef
+        g = math.exp(-self.omega * self.duration)
+        d = self.b - self.a
+        out = {}
+        for name, i, k1, k2 in (("x", 0, 0, 1), ("y", 1, 2, 3)):
+            p = "a" if name == "x" else "b"
+            out[f"C1{name}"] = c[k1] * g
+            out[f"C2{name}"] = c[k2]
+            out[f"{p}2"] = d[i] * c[6]
+            out[f"{p}1"] = d[i] * c[5]
+            out[f"{p}0"] = self.a[i] + d[i] * (c[4] + 2 * self.A * c[6])
+        return out
+
+    def scaled(self, sx: float) -> "Segment":
+        """The same segment with the first coordinate multiplied by ``sx`` (u → x = S u)."""
+        k = np.array([sx, 1.0])
+        c = self.coef.copy()
+        c[0] *= sx
+        c[1] *= sx
+        return Segment(self.t0, self.duration, self.a * k, self.b * k, c, self.A, self.phase, self.window)
+
+
+@dataclass
+class SwayTrajectory:
+    """The sampled sway compensation trajectory.
+
+    ``segments`` in straight coordinates (u in steps); ``t`` (N,);
+    straight-coordinate samples ``cog_uy``, ``cog_uy_vel``, ``cog_uy_acc``,
+    ``zmp_uy`` (N,2) (first column in steps); world samples ``cog`` (N,3) [m]
+    (z = the constant COG height), ``zmp`` (N,2) [m], ``heading`` (N,) [rad]
+    the path heading at the COG's progress.
+    """
+
+    t: np.ndarray
+    segments: list[Segment]
+    A: float
+    com_height: float
+    step_length: float
+    sway_width: float
+    cog_uy: np.ndarray
+    cog_uy_vel: np.ndarray
+    cog_uy_acc: np.ndarray
+    zmp_uy: np.ndarray
+    cog: np.ndarray
+    zmp: np.ndarray
+    heading: np.ndarray
+    periodic_speed: float
+
+    def segments_m(self) -> list[Segment]:
+        """The segments in metres (x = step_length · u); needs step_length > 0."""
+        return [s.scaled(self.step_length) for s in self.segments]
+
+
+def periodic_speed(A: float, step_period: float, tread: float, sway_width: float) -> float:
+    """Forward COG speed at mid single support in steady walking, per unit step length [1/s].
+
+    ``V_b / S = ω coth(ωT/2) (w − W) / (2w)`` (derived in the module docstring;
+    A [s²], T [s], w tread [m], W sway width [m]).
+    """
+    w = 1.0 / math.sqrt(A)
+    h = 0.5 * w * step_period
+    return w / math.tanh(h) * (tread - sway_width) / (2.0 * tread)
+
+
+# ---------------------------------------------------------------------------
+# The least-squares chain of segments.
+
+@dataclass(frozen=True)
+class _Spec:
+    t0: float
+    T: float
+    a: tuple[float, float]
+    b: tuple[float, float]
+    phase: str
+    nominal: tuple[float, float]   # s_nom(τ) = n0 + n1 τ
+    window: int
+
+
+class _Chain:
+    """Least squares with equality constraints over consecutive segments (7 unknowns each).
+
+    Values are affine in the unknowns ``z``: ``value = row · z + offset``.
+    Equalities are kept as rows; the objective is accumulated as its normal
+    matrix ``H`` and vector ``g`` (minimise ½ zᵀHz − gᵀz).
+    """
+
+    def __init__(self, specs: list[_Spec], A: float, scale: float):
+        self.specs = specs
+        self.A = A
+        self.w = 1.0 / math.sqrt(A)
+        self.n = 7 * len(specs)
+        self.scale = scale  # length that converts s into metres for the objective
+        self.eq_rows: list[np.ndarray] = []
+        self.eq_rhs: list[float] = []
+        self.H = np.zeros((self.n, self.n))
+        self.g = np.zeros(self.n)
+
+    def state(self, j: int, tau: float) -> tuple[np.ndarray, np.ndarray]:
+        """Rows (4, n) and offsets (4,) of (u, u̇, y, ẏ) at local time τ of segment j."""
+        sp = self.specs[j]
+        w, A, T = self.w, self.A, sp.T
+        e1, e2 = math.exp(w * (tau - T)), math.exp(-w * tau)
+        rows = np.zeros((4, self.n))
+        off = np.zeros(4)
+        k = 7 * j
+        for i, (c1, c2) in enumerate(((0, 1), (2, 3))):
+            d = sp.b[i] - sp.a[i]
+            rows[2 * i, k + c1] = e1
+            rows[2 * i, k + c2] = e2
+            rows[2 * i, k + 4:k + 7] = (d, d * tau, d * (tau * tau + 2 * A))
+            off[2 * i] = sp.a[i]
+            rows[2 * i + 1, k + c1] = w * e1
+            rows[2 * i + 1, k + c2] = -w * e2
+            rows[2 * i + 1, k + 5:k + 7] = (d, 2 * d * tau)
+        return rows, off
+
+    def s_row(self, j: int, tau: float) -> np.ndarray:
+        """Row of the line parameter s(τ) of segment j (ZMP = a + s (b − a))."""
+        r = np.zeros(self.n)
+        r[7 * j + 4:7 * j + 7] = (1.0, tau, tau * tau)
+        return r
+
+    def zmp(self, j: int, tau: float) -> tuple[np.ndarray, np.ndarray]:
+        sp = self.specs[j]
+        r = self.s_row(j, tau)
+        d = np.subtract(sp.b, sp.a)
+        return np.outer(d, r), np.array(sp.a, dtype=float)
+
+    def eq(self, rows: np.ndarray, off: np.ndarray, value: np.ndarray) -> None:
+        for r, o, v in zip(np.atleast_2d(rows), np.atleast_1d(off), np.atleast_1d(value)):
+            if np.any(r != 0.0):
+                self.eq_rows.append(r)
+                self.eq_rhs.append(float(v - o))
+
+    def ob(self, rows: np.ndarray, off: np.ndarray, value: np.ndarray, weight: float) -> None:
+        rows = np.atleast_2d(rows)
+        resid = np.atleast_1d(value) - np.atleast_1d(off)
+        self.H += weight * rows.T @ rows
+        self.g += weight * rows.T @ resid
+
+    def build_common(self, step_period: float) -> None:
+        """Continuity (COG C¹, ZMP C⁰) between segments, ZMP tracking and smoothness."""
+        for j in range(len(self.specs) - 1):
+            a, b = self.specs[j], self.specs[j + 1]
+            r0, o0 = self.state(j, a.T)
+            r1, o1 = self.state(j + 1, 0.0)
+            self.eq(r0 - r1, o0 - o1, np.zeros(4))
+            if a.a == b.a and a.b == b.b:   # same line: one condition on s
+                self.eq(self.s_row(j, a.T) - self.s_row(j + 1, 0.0), np.zeros(1), np.zeros(1))
+            else:
+                z0, p0 = self.zmp(j, a.T)
+                z1, p1 = self.zmp(j + 1, 0.0)
+                self.eq(z0 - z1, p0 - p1, np.zeros(2))
+        L2 = self.scale ** 2
+        for j, sp in enumerate(self.specs):
+            k = 7 * j
+            wph = (1.0 if sp.phase == "single" else W_DOUBLE) * L2
+            taus = 0.5 * sp.T * (_GAUSS_X + 1.0)
+            wq = 0.5 * sp.T * _GAUSS_W * wph
+            V = np.stack([np.ones_like(taus), taus, taus * taus], axis=1)
+            target = sp.nominal[0] + sp.nominal[1] * taus
+            self.H[k + 4:k + 7, k + 4:k + 7] += V.T @ (wq[:, None] * V)
+            self.g[k + 4:k + 7] += V.T @ (wq * target)
+            self.H[k + 6, k + 6] += 4.0 * L2 * W_CURVE * step_period ** 4 * sp.T
+
+    def solve(self) -> np.ndarray:
+        C = np.array(self.eq_rows)
+        d = np.array(self.eq_rhs)
+        n, m = self.n, C.shape[0]
+        K = np.zeros((n + m, n + m))
+        K[:n, :n] = self.H
+        K[:n, n:] = C.T
+        K[n:, :n] = C
+        rhs = np.concatenate([self.g, d])
+        try:
+            sol = np.linalg.solve(K, rhs)
+            if not np.all(np.isfinite(sol)):
+                raise np.linalg.LinAlgError
+        except np.linalg.LinAlgError:
+            sol = scipy.linalg.lstsq(K, rhs, cond=1e-13)[0]
+        return sol[:n]
+
+
+# ---------------------------------------------------------------------------
+
+def _window_specs(fs: Footsteps, k: int) -> list[_Spec]:
+    """Segments of window k (0: start, n: stop, else mid-SS of step k → mid-SS of step k+1)."""
+    n = fs.n_steps
+    t_ss, t_ds, T = fs.single_time, fs.double_time, fs.step_period
+    P = {p.index: (p.u, p.y) for p in fs.prints}
+    m = fs.mid_single
+    specs: list[_Spec] = []
+
+    def add(t0: float, dur: float, a, b, phase: str, s_from: float, s_to: float, pieces: int) -> None:
+        if dur <= 1e-12:
+            return
+        for i in range(pieces):
+            ta = t0 + dur * i / pieces
+            n0 = s_from + (s_to - s_from) * i / pieces
+            n1 = (s_to - s_from) / dur
+            specs.append(_Spec(ta, dur / pieces, a, b, phase, (n0, n1), k))
+
+    if k == 0:
+        a, b = P[-1], P[0]
+        add(0.0, fs.start_duration, a, b, "double", 0.5, 1.0, 3)
+        add(fs.start_duration, 0.5 * t_ss, a, b, "single", 1.0, 1.0, 1)
+    elif k == n:
+        a, b = P[n - 1], P[n]
+        add(m[n - 1], 0.5 * t_ss, a, b, "single", 0.0, 0.0, 1)
+        add(m[n - 1] + 0.5 * t_ss, fs.stop_duration, a, b, "double", 0.0, 0.5, 3)
+    else:
+        a, b = P[k - 1], P[k]
+        t0 = m[k - 1]
+        add(t0, 0.5 * t_ss, a, b, "single", 0.0, 0.0, 1)
+        add(t0 + 0.5 * t_ss, t_ds, a, b, "double", 0.0, 1.0, 2)
+        add(t0 + 0.5 * t_ss + t_ds, 0.5 * t_ss, a, b, "single", 1.0, 1.0, 1)
+        assert abs(t0 + T - m[k]) < 1e-9
+    return specs
+
+
+def _periodic_state(fs: Footsteps, k: int, W: float, vb: float) -> np.ndarray:
+    """(u, u̇, y, ẏ) at mid single support of step k (on footprint k − 1), straight coordinates."""
+    p = fs.print_by_index(k - 1)
+    return np.array([p.u, vb, math.copysign(0.5 * W, p.y), 0.0])
+
+
+def _solve_block(fs: Footsteps, windows: list[int], A: float, W: float, vb: float, *,
+                 start: np.ndarray | None, end: np.ndarray | None, end_tangential: bool = False) -> list[Segment]:
+    """Solve consecutive windows as one least-squares problem.
+
+    ``start``/``end``: the (u, u̇, y, ẏ) state at the block's ends, or None for
+    rest (at the start: at the origin, ZMP under the COG; at the end: at the
+    midpoint of the last two footprints).
+    """
+    specs: list[_Spec] = []
+    for k in windows:
+        specs.extend(_window_specs(fs, k))
+    chain = _Chain(specs, A, fs.tread)
+    chain.build_common(fs.step_period)
+    r, o = chain.state(0, 0.0)
+    if start is None:
+        mid = 0.5 * (np.array(specs[0].a) + np.array(specs[0].b))
+        chain.eq(r, o, np.array([mid[0], 0.0, mid[1], 0.0]))
+        z, p = chain.zmp(0, 0.0)
+        chain.eq(z, p, mid)
+    else:
+        chain.eq(r, o, start)
+        chain.eq(chain.s_row(0, 0.0), np.zeros(1), np.zeros(1))   # steady walking: the ZMP passes the sole centre
+    last = len(specs) - 1
+    r, o = chain.state(last, specs[last].T)
+    if end is None:
+        mid = 0.5 * (np.array(specs[last].a) + np.array(specs[last].b))
+        chain.eq(r, o, np.array([mid[0], 0.0, mid[1], 0.0]))
+        z, p = chain.zmp(last, specs[last].T)
+        chain.eq(z, p, mid)
+    else:
+        if end_tangential:
+            # The normal component follows from the entry state (note A1's lemma); only the
+            # tangential one is free.  Imposing both would repeat two conditions.
+            d = np.subtract(specs[last].b, specs[last].a)
+            proj = np.array([[d[0], 0.0, d[1], 0.0], [0.0, d[0], 0.0, d[1]]])
+            chain.eq(proj @ r, proj @ o, proj @ end)
+        else:
+            chain.eq(r, o, end)
+        chain.eq(chain.s_row(last, specs[last].T), np.zeros(1), np.ones(1))
+    # Soft sway-width and speed conditions at the mid single supports inside the block.
+    for j, sp in enumerate(specs):
+        if j == 0 or sp.window == specs[j - 1].window:
+            continue
+        k = sp.window  # window k starts at mid-SS of step k
+        target = _periodic_state(fs, k, W, vb)
+        r, o = chain.state(j, 0.0)
+        T = fs.step_period
+        chain.ob(r[[0, 2, 3]] * np.array([[fs.tread], [1.0], [math.sqrt(A)]]),
+                 o[[0, 2, 3]] * np.array([fs.tread, 1.0, math.sqrt(A)]),
+                 target[[0, 2, 3]] * np.array([fs.tread, 1.0, math.sqrt(A)]), W_SWAY * T)
+    z = chain.solve()
+    return [Segment(sp.t0, sp.T, np.array(sp.a, float), np.array(sp.b, float), z[7 * j:7 * j + 7].copy(), A,
+                    sp.phase, sp.window) for j, sp in enumerate(specs)]
+
+
+def _shifted(seg: Segment, du: float, mirror: bool, dt0: float, window: int) -> Segment:
+    """A copy of ``seg`` moved by ``du`` steps and ``dt0`` seconds, mirrored in y if asked."""
+    c = seg.coef.copy()
+    a, b = seg.a.copy(), seg.b.copy()
+    if mirror:
+        a[1], b[1] = -a[1], -b[1]
+        c[2], c[3] = -c[2], -c[3]
+    a[0] += du
+    b[0] += du
+    return Segment(seg.t0 + dt0, seg.duration, a, b, c, seg.A, seg.phase, window)
+
+
+def sway_segments(fs: Footsteps, com_height: float, sway_width: float) -> tuple[list[Segment], float]:
+    """All segments of the walk in straight coordinates (u in steps) and the periodic speed V_b/S.
+
+    ``com_height`` [m] z_g; ``sway_width`` [m] peak-to-peak COG sway W.
+    """
+    if com_height <= 0:
+        raise ParamError(f"com_height={com_height:g}: expected a positive height in metres")
+    if sway_width < 0:
+        raise ParamError(f"sway_width={sway_width:g}: expected a width ≥ 0 m")
+    A = com_height / GRAVITY
+    W = float(sway_width)
+    vb = periodic_speed(A, fs.step_period, fs.tread, W)
+    n = fs.n_steps
+    if n < START_WINDOWS + STOP_WINDOWS - 1:
+        return _solve_block(fs, list(range(0, n + 1)), A, W, vb, start=None, end=None), vb
+    a, b = START_WINDOWS, n + 1 - STOP_WINDOWS        # periodic states at mid-SS of steps a … b
+    segments = _solve_block(fs, list(range(0, a)), A, W, vb, start=None, end=_periodic_state(fs, a, W, vb))
+    if b > a:
+        canon = _solve_block(fs, [a], A, W, vb, start=_periodic_state(fs, a, W, vb),
+                             end=_periodic_state(fs, a + 1, W, vb), end_tangential=True)
+        for k in range(a, b):
+            dt0 = (k - a) * fs.step_period
+            for seg in canon:
+                segments.append(_shifted(seg, float(k - a), (k - a) % 2 == 1, dt0, k))
+    segments += _solve_block(fs, list(range(b, n + 1)), A, W, vb, start=_periodic_state(fs, b, W, vb), end=None)
+    return segments, vb
+
+
+def sample_segments(segments: list[Segment], t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """COG position, velocity, acceleration and ZMP (each (N,2)) at times ``t`` [s].
+
+    Times after the last segment hold its final state (the robot is at rest).
+    """
+    t = np.asarray(t, dtype=float)
+    starts = np.array([s.t0 for s in segments])
+    end = segments[-1].t0 + segments[-1].duration
+    tc = np.clip(t, 0.0, end)
+    idx = np.clip(np.searchsorted(starts, tc, side="right") - 1, 0, len(segments) - 1)
+    pos = np.empty((t.size, 2))
+    vel = np.empty_like(pos)
+    acc = np.empty_like(pos)
+    zmp = np.empty_like(pos)
+    for j in np.unique(idx):
+        mask = idx == j
+        seg = segments[j]
+        tau = tc[mask] - seg.t0
+        pos[mask], vel[mask], acc[mask] = seg.cog(tau)
+        zmp[mask] = seg.zmp(tau)
+    after = t > end
+    vel[after] = 0.0
+    acc[after] = 0.0
+    return pos, vel, acc, zmp
+
+
+def sway_compensation(fs: Footsteps, *, com_height: float, sway_width: float) -> SwayTrajectory:
+    """The sway compensation trajectory of the walk ``fs`` (Eqs. 1–6), sampled on ``fs.t``.
+
+    ``com_height`` [m] the constant COG height z_g; ``sway_width`` [m] the
+    peak-to-peak lateral COG sway.  Returns the COG (world, (N,3)) and the ZMP
+    (world, (N,2)) with the straight-coordinate samples and the segments.
+    """
+    segments, vb = sway_segments(fs, com_height, sway_width)
+    pos, vel, acc, zmp = sample_segments(segments, fs.t)
+    cog_xy, heading = fs.path.to_world(pos[:, 0], pos[:, 1])
+    zmp_xy, _ = fs.path.to_world(zmp[:, 0], zmp[:, 1])
+    cog = np.column_stack([cog_xy, np.full(fs.n, com_height)])
+    return SwayTrajectory(
+        t=fs.t, segments=segments, A=com_height / GRAVITY, com_height=float(com_height),
+        step_length=fs.step_length, sway_width=float(sway_width), cog_uy=pos, cog_uy_vel=vel,
+        cog_uy_acc=acc, zmp_uy=zmp, cog=cog, zmp=zmp_xy, heading=heading, periodic_speed=vb,
+    )

@@ -1,0 +1,200 @@
+"""Inverse dynamics of a walk: joint torques, joint speeds, contact wrenches, energy.
+
+For every frame, pinocchio's recursive Newton–Euler algorithm gives the
+generalised forces ``rnea(q, v, a) = M(q) a + h(q, v)`` of the free-floating
+robot.  Its first six rows (the free-flyer joint) are the wrench the
+environment has to supply, expressed in the waist frame; with the feet as
+the only contacts it is the total ground reaction.  It goes to the feet:
+
+* single support: all of it on the support foot;
+* double support: the total force F is shared by the position of the ZMP p
+  between the two sole centres s_l, s_r: ``α = clip((p − s_r)·(s_l − s_r) /
+  |s_l − s_r|², 0, 1)``, the left foot gets α F and the right (1 − α) F.
+  Each foot's share acts at its own centre of pressure c_i = s_i + (p − p̄),
+  p̄ = α s_l + (1 − α) s_r (so α c_l + (1 − α) c_r = p), together with the
+  same share of the moment about p (only its vertical component when p is
+  the wrench's own ZMP).  The two wrenches add up to the total exactly.
+
+``p`` is the ``zmp`` argument (e.g. the plan's reference ZMP) or, when it is
+None, the ZMP of the total wrench itself, on the plane through the support
+soles.  The joint torques are then ``tau = rnea − Σ J_cᵀ f_c`` with the
+contact Jacobians at the sole frames (world-aligned axes); the six base rows
+of that difference vanish.
+
+Velocities and accelerations use the project's stencil (``robots.differences``);
+waist angular rates come from its quaternion.  Units: torques [N m], forces
+[N], moments [N m] about the sole centre (world axes), speeds [rad/s].
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import pinocchio as pin
+
+from .differences import first_derivative, second_derivative
+from .errors import KinematicsError
+from .kinematics import check_inputs, kinematic_tree, quat_matrix_last
+from .rotations import base_to_pinocchio
+from .zmp import base_angular_rates_last
+
+SUPPORTS = ("left", "right", "double")
+
+
+@dataclass(frozen=True)
+class InverseDynamics:
+    """Result of :func:`inverse_dynamics`.
+
+    ``tau (N, J)`` joint torques [N m]; ``qdot (N, J)`` joint speeds [rad/s];
+    ``wrenches[side] (N, 6)`` the ground's wrench on each foot, world axes:
+    force [N] then moment [N m] about the sole centre (zero rows when the
+    foot is in the air).
+    """
+
+    tau: np.ndarray
+    qdot: np.ndarray
+    wrenches: dict[str, np.ndarray]
+
+
+def joint_velocities(q: np.ndarray, dt: float) -> np.ndarray:
+    """Joint speeds ``(N, J)`` [rad/s] of ``q (N, J)`` sampled every ``dt`` [s] (central differences)."""
+    qq = np.asarray(q, dtype=float)
+    if qq.ndim != 2 or not np.all(np.isfinite(qq)):
+        raise KinematicsError(f"q must be a finite (N, J) array, got shape {qq.shape}")
+    return first_derivative(qq, dt)
+
+
+def energy(tau: np.ndarray, qdot: np.ndarray, dt: float) -> float:
+    """Σ over joints of ∫ |τ q̇| dt [J] (trapezoidal rule) for ``tau``, ``qdot (N, J)``."""
+    t = np.asarray(tau, dtype=float)
+    w = np.asarray(qdot, dtype=float)
+    if t.shape != w.shape or t.ndim != 2:
+        raise KinematicsError(f"tau and qdot must have the same (N, J) shape, got {t.shape} and {w.shape}")
+    if not (np.isfinite(dt) and dt > 0):
+        raise KinematicsError(f"dt must be a positive number of seconds, got {dt!r}")
+    power = np.abs(t * w)
+    if power.shape[0] < 2:
+        return 0.0
+    return float((power[1:] + power[:-1]).sum() * 0.5 * dt)
+
+
+def generalized_motion(robot: Any, base: np.ndarray, q: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pinocchio configurations ``(N, nq)``, velocities and accelerations ``(N, nv)`` of a sampled motion.
+
+    Free flyer: v = (Rᵀ ṗ, Rᵀ ω), a = (Rᵀ p̈ − ω_b × Rᵀ ṗ, Rᵀ ω̇) with the
+    waist position p, rotation R and world angular velocity ω; joints: q̇, q̈.
+    """
+    tree = kinematic_tree(robot)
+    b, qq = check_inputs(tree, base, q)
+    R = np.moveaxis(quat_matrix_last(b[:, 3:7]), -1, 0)                # (N, 3, 3)
+    pd, pdd = first_derivative(b[:, :3], dt), second_derivative(b[:, :3], dt)
+    w, wd = (x.T for x in base_angular_rates_last(b[:, 3:7], dt))
+    vb = np.einsum("nji,nj->ni", R, pd)
+    wb = np.einsum("nji,nj->ni", R, w)
+    ab = np.einsum("nji,nj->ni", R, pdd) - np.cross(wb, vb)
+    awb = np.einsum("nji,nj->ni", R, wd)
+    v = np.concatenate([vb, wb, first_derivative(qq, dt)], axis=1)
+    a = np.concatenate([ab, awb, second_derivative(qq, dt)], axis=1)
+    qp = base_to_pinocchio(b, qq)
+    qp[:, 3:7] /= np.linalg.norm(qp[:, 3:7], axis=1, keepdims=True)
+    return qp, v, a
+
+
+def _check_support(support: Sequence[str], n: int) -> list[str]:
+    s = list(support)
+    if len(s) != n:
+        raise KinematicsError(f"support must have one entry per frame ({n}), got {len(s)}")
+    bad = sorted({x for x in s if x not in SUPPORTS})
+    if bad:
+        raise KinematicsError(f"support entries must be 'left', 'right' or 'double', got {bad}")
+    return s
+
+
+def split_wrench(force: np.ndarray, moment_o: np.ndarray, sole_l: np.ndarray, sole_r: np.ndarray,
+                 zmp: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Share one total wrench (force ``(3,)``, moment about the world origin ``(3,)``) between two feet.
+
+    Returns (force, moment about its sole centre) for the left and the right
+    foot; see the module docstring for the rule.  ``zmp`` is ``(2,)`` or None.
+    """
+    h = 0.5 * (sole_l[2] + sole_r[2])
+    fz = force[2]
+    if zmp is None:
+        if fz > 1e-9:
+            p = np.array([(h * force[0] - moment_o[1]) / fz, (moment_o[0] + h * force[1]) / fz, h])
+        else:
+            p = 0.5 * (sole_l + sole_r)
+    else:
+        p = np.array([zmp[0], zmp[1], h])
+    d = sole_l - sole_r
+    dd = float(d[:2] @ d[:2])
+    alpha = 0.5 if dd < 1e-18 else float(np.clip((p[:2] - sole_r[:2]) @ d[:2] / dd, 0.0, 1.0))
+    pbar = alpha * sole_l + (1 - alpha) * sole_r
+    shift = p - pbar
+    n_p = moment_o - np.cross(p, force)
+    out = []
+    for share, s in ((alpha, sole_l), (1.0 - alpha, sole_r)):
+        f = share * force
+        cop = s + shift
+        out.append((f, share * n_p + np.cross(cop - s, f)))
+    return out[0][0], out[0][1], out[1][0], out[1][1]
+
+
+def inverse_dynamics(robot: Any, base: np.ndarray, q: np.ndarray, dt: float, support: Sequence[str],
+                     feet: Mapping[str, np.ndarray], zmp: np.ndarray | None = None) -> InverseDynamics:
+    """Joint torques and foot wrenches of a walk (pinocchio RNEA per frame).
+
+    ``base (N, 7)``, ``q (N, J)`` sampled every ``dt`` [s]; ``support[t]`` is
+    ``"left"``, ``"right"`` or ``"double"``; ``feet[side] (N, 4)`` the planned
+    sole centres (x y z yaw) — the wrenches are taken at the sole frames of
+    the model, which coincide with them wherever the IK reached;
+    ``zmp (N, 2)`` [m] the point the double-support split uses (see the
+    module docstring; default: the ZMP of the ground wrench itself).
+    """
+    robot_model = getattr(robot, "model", None)
+    if robot_model is None or not hasattr(robot, "legs"):
+        raise KinematicsError("inverse_dynamics needs a Robot from load_robot")
+    model = robot_model
+    qp, v, a = generalized_motion(robot, base, q, dt)
+    n = qp.shape[0]
+    sup = _check_support(support, n)
+    for side in ("left", "right"):
+        if side not in feet:
+            raise KinematicsError(f"feet must hold '{side}': an (N, 4) array of sole x y z yaw")
+        f = np.asarray(feet[side], dtype=float)
+        if f.shape != (n, 4) or not np.all(np.isfinite(f)):
+            raise KinematicsError(f"feet['{side}'] must be finite with shape ({n}, 4), got {f.shape}")
+    zz = None
+    if zmp is not None:
+        zz = np.asarray(zmp, dtype=float)
+        if zz.shape != (n, 2) or not np.all(np.isfinite(zz)):
+            raise KinematicsError(f"zmp must be finite with shape ({n}, 2), got {zz.shape}")
+    data = model.createData()
+    fids = {side: robot.legs[side].frame_id for side in ("left", "right")}
+    nj = model.nv - 6
+    tau = np.zeros((n, nj))
+    wrenches = {side: np.zeros((n, 6)) for side in ("left", "right")}
+    for t in range(n):
+        full = pin.rnea(model, data, qp[t], v[t], a[t])
+        pin.computeJointJacobians(model, data, qp[t])
+        pin.updateFramePlacements(model, data)
+        Rb = data.oMi[1].rotation
+        pb = data.oMi[1].translation
+        force = Rb @ full[:3]
+        moment_o = np.cross(pb, force) + Rb @ full[3:6]
+        soles = {side: data.oMf[fid].translation.copy() for side, fid in fids.items()}
+        if sup[t] == "double":
+            fl, nl, fr, nr = split_wrench(force, moment_o, soles["left"], soles["right"], None if zz is None else zz[t])
+            shares = {"left": (fl, nl), "right": (fr, nr)}
+        else:
+            s = soles[sup[t]]
+            shares = {sup[t]: (force, moment_o - np.cross(s, force))}
+        out = full.copy()
+        for side, (f, m) in shares.items():
+            J = pin.getFrameJacobian(model, data, fids[side], pin.LOCAL_WORLD_ALIGNED)
+            w6 = np.concatenate([f, m])
+            out -= J.T @ w6
+            wrenches[side][t] = w6
+        tau[t] = out[6:]
+    return InverseDynamics(tau=tau, qdot=v[:, 6:].copy(), wrenches=wrenches)

@@ -1,0 +1,133 @@
+"""User robot folders: a URDF written by another project, and malformed folders.
+
+The fixture ``tests/data/toybot`` has CamelCase joint names, a root link that is not
+``waist``, arms beyond the legs, a continuous head joint (which the loader locks) and a
+``package://`` mesh for the head.  Its geometry: hips 0.05 m below the base origin,
+thigh 0.11 m, shank 0.11 m, ankle to sole 0.04 m; base box top 0.02 m above the base
+origin, head mesh a 0.05 m block standing on a point 0.02 m above it.
+"""
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from robots import RobotError, load_robot
+from robots.catalog import robot_summary
+from robots.geometry import leg_length, stand_base_height, standing_height
+
+TOYBOT = Path(__file__).parent / "data" / "toybot"
+SOLE_BELOW_BASE = 0.05 + 0.11 + 0.11 + 0.04
+
+
+@pytest.fixture
+def folder(tmp_path: Path) -> Path:
+    target = tmp_path / "toybot"
+    shutil.copytree(TOYBOT, target)
+    return target
+
+
+def edit(path: Path, old: str, new: str) -> None:
+    text = path.read_text()
+    assert old in text, f"fixture changed: '{old}' not in {path.name}"
+    path.write_text(text.replace(old, new))
+
+
+def test_foreign_urdf_loads_with_its_own_names(folder: Path):
+    robot = load_robot(folder)
+    assert robot.name == "toybot"
+    assert robot.locked_joints == ("HeadSpin",)
+    assert robot.dof == 14  # 12 leg joints + 2 shoulders; the continuous joint is locked
+    assert robot.legs["left"].joints[3] == "LeftKnee" and robot.legs["left"].knee == "LeftKnee"
+    assert robot.legs["right"].sole_frame == "RightSoleLink"
+    for leg in robot.legs.values():
+        assert [robot.joint_names[c] for c in leg.columns] == list(leg.joints)
+    assert {"LeftShoulder", "RightShoulder"} <= set(robot.joint_names)
+    assert robot.servos["RightKnee"].type == "dynamixel-ax" and robot.servos["RightKnee"].direction == -1
+    assert robot.stand_com_height == pytest.approx(0.25)
+    assert robot.model.existFrame("Head")  # the locked joint's link is still a frame
+
+
+def test_geometry_of_a_foreign_robot_uses_the_package_mesh(folder: Path):
+    robot = load_robot(folder)
+    assert leg_length(robot) == pytest.approx(0.11 + 0.11 + 0.04)
+    assert stand_base_height(robot) == pytest.approx(SOLE_BELOW_BASE)
+    assert standing_height(robot) == pytest.approx(SOLE_BELOW_BASE + 0.02 + 0.05)
+
+
+def test_unresolvable_mesh_falls_back_to_its_origin(folder: Path):
+    shutil.rmtree(folder / "meshes")
+    robot = load_robot(folder)
+    # the mesh origin and the base box top are both 0.02 m above the base origin
+    assert standing_height(robot) == pytest.approx(SOLE_BELOW_BASE + 0.02)
+
+
+def test_summary_of_a_foreign_robot(folder: Path):
+    summary = robot_summary(load_robot(folder))
+    assert summary["name"] == "toybot" and summary["dof"] == 14
+    assert summary["sole"] == {"length_m": 0.10, "width_m": 0.06}
+    assert summary["mass_kg"] == pytest.approx(0.5 + 2 * (0.05 + 0.05 + 0.1 + 0.1 + 0.05 + 0.08 + 0.06) + 0.1)
+    assert Path(summary["urdf"]).is_absolute() and Path(summary["urdf"]).samefile(folder / "robot.urdf")
+    assert np.isfinite(summary["height_m"])
+
+
+def test_loading_by_the_toml_path(folder: Path):
+    assert load_robot(folder / "robot.toml").dof == 14
+
+
+# --------------------------------------------------------------------------- malformed folders
+def expect_error(folder: Path, *fragments: str) -> RobotError:
+    with pytest.raises(RobotError) as info:
+        load_robot(folder)
+    message = str(info.value)
+    for fragment in fragments:
+        assert fragment in message, f"'{fragment}' not in: {message}"
+    assert "Traceback" not in message and "\n" not in message
+    return info.value
+
+
+def test_bad_toml_syntax(folder: Path):
+    edit(folder / "robot.toml", 'name = "toybot"', 'name = "toybot')
+    expect_error(folder, "robot.toml", "TOML")
+
+
+def test_missing_left_leg(folder: Path):
+    edit(folder / "robot.toml", "[legs.left]", "[legs.front]")
+    err = expect_error(folder, "robot.toml", "legs.left")
+    assert err.key == "legs.left"
+
+
+def test_leg_joint_not_in_the_urdf(folder: Path):
+    edit(folder / "robot.toml", '"LeftKnee"', '"LeftKneeJoint"')
+    expect_error(folder, "robot.toml", "legs.left.joints", "LeftKneeJoint")
+
+
+def test_sole_frame_missing(folder: Path):
+    edit(folder / "robot.toml", 'sole_frame = "RightSoleLink"', 'sole_frame = "RightToe"')
+    expect_error(folder, "robot.toml", "legs.right.sole_frame", "RightToe")
+
+
+def test_sole_frame_key_absent(folder: Path):
+    edit(folder / "robot.toml", 'sole_frame = "LeftSoleLink"\n', "")
+    expect_error(folder, "robot.toml", "legs.left.sole_frame")
+
+
+def test_bad_servo_type(folder: Path):
+    edit(folder / "robot.toml", 'type = "kondo-ics"', 'type = "stepper"')
+    expect_error(folder, "robot.toml", "servos.LeftKnee.type", "stepper", "pwm")
+
+
+def test_urdf_that_does_not_parse(folder: Path):
+    edit(folder / "robot.urdf", "</robot>", "</robo")
+    expect_error(folder, "robot.urdf", "URDF")
+
+
+def test_missing_urdf_file(folder: Path):
+    (folder / "robot.urdf").unlink()
+    expect_error(folder, "robot.toml", "urdf", "robot.urdf")
+
+
+def test_folder_without_robot_toml(tmp_path: Path):
+    expect_error(tmp_path, "robot.toml")
