@@ -326,7 +326,11 @@ def test_servo_map_covers_every_actuated_joint(robot):
     for j, servo in robot.servos.items():
         lo, hi = _range(robot, j)
         assert lo - 1e-9 <= servo.min_deg < servo.max_deg <= hi + 1e-9
-        assert abs(servo.offset_deg) <= 3.0
+        if servo.type == "pwm":  # RC servo mounted so the joint range sits inside its ±90° travel
+            readings = [servo.direction * a + servo.offset_deg for a in (servo.min_deg, servo.max_deg)]
+            assert max(abs(r) for r in readings) <= 90.0
+        else:
+            assert abs(servo.offset_deg) <= 3.0
     for left, right in zip(robot.legs["left"].joints, robot.legs["right"].joints):
         if "pitch" in left or "knee" in left:  # mirrored pitch servos
             assert robot.servos[left].direction == -robot.servos[right].direction
