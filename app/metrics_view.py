@@ -62,8 +62,8 @@ def warnings_markdown(plan: Any) -> str:
     """The plan's warnings as a list (every limit it breaks, in words), or a line saying there are none."""
     warnings = list(getattr(plan, "warnings", []) or [])
     if not warnings:
-        return "✅ No limit is broken: the ZMP stays in the support polygon and every joint within its range and speed."
-    lines = [f"⚠️ **This plan breaks {len(warnings)} limit{'s' if len(warnings) > 1 else ''}** "
+        return "**No limit is broken**: the ZMP stays in the support polygon and every joint within its range and speed."
+    lines = [f"**This plan breaks {len(warnings)} limit{'s' if len(warnings) > 1 else ''}** "
              "(red in the 3D view):"]
     lines += [f"- {w}" for w in warnings[:12]]
     if len(warnings) > 12:
@@ -81,9 +81,9 @@ def status_markdown(plan: Any, *, final: bool) -> str:
         bits.append(f"margin {format_value(m['zmp_margin_min_m'], 1000.0, 1)} mm")
     if "plan_time_s" in m:
         bits.append(f"planned in {format_value(m['plan_time_s'], 1000.0, 0)} ms")
-    state = "✅ Plan ready" if final else "⏳ First result (refining…)"
+    state = "**Plan ready**" if final else "**First result**, refining…"
     n_warn = len(getattr(plan, "warnings", []) or [])
-    warn = f" · ⚠️ {n_warn} limit warning{'s' if n_warn != 1 else ''} (Metrics tab)" if n_warn else ""
+    warn = f" · **{n_warn} limit warning{'s' if n_warn != 1 else ''} ** (Metrics tab)" if n_warn else ""
     return f"{state}: " + ", ".join(bits) + warn if bits else state + warn
 
 

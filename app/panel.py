@@ -22,6 +22,8 @@ if TYPE_CHECKING:
 
 EXPORT_FORMATS = ("csv", "json", "servo-csv", "c-header")
 SPEEDS = ("0.1", "0.25", "0.5", "1", "2")
+#: a parameter with more steps than this between min and max gets a number box instead of a slider
+MAX_SLIDER_STEPS = 20000
 
 
 class Panel:
@@ -196,8 +198,9 @@ class Panel:
         hint = f"{p.help}{unit} · {p.name}" if p.help else f"{p.name}{unit}"
         if p.is_choice:
             h = gui.add_dropdown(p.label, tuple(p.choices), initial_value=str(value), hint=hint)
-        elif p.min is None or p.max is None or not p.step:
-            h = gui.add_number(p.label, initial_value=_num(p, value), step=p.step or None, hint=hint)
+        elif p.min is None or p.max is None or not p.step or (p.max - p.min) / p.step > MAX_SLIDER_STEPS:
+            h = gui.add_number(p.label, initial_value=_num(p, value), min=_num(p, p.min) if p.min is not None else None,
+                               max=_num(p, p.max) if p.max is not None else None, step=p.step or None, hint=hint)
         else:
             lo, hi, step = _num(p, p.min), _num(p, p.max), _num(p, p.step)
             marks = ((lo, f"{_fmt(lo)}"), (hi, f"{_fmt(hi)}{(' ' + p.unit) if p.unit else ''}"))

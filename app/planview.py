@@ -142,16 +142,19 @@ def zmp_margins(plan: Any, length: float, width: float) -> np.ndarray:
     if given is not None and np.shape(given) == (n,) and np.all(np.isfinite(given)):
         return np.asarray(given, dtype=float)
     out = np.empty(n)
-    cache: dict[tuple, np.ndarray] = {}
     zmp = np.asarray(plan.zmp, dtype=float)
-    for i in range(n):
-        sup = str(plan.support[i])
-        frame = {s: np.asarray(plan.feet[s][i]) for s in SIDES if s in plan.feet}
-        key = (sup,) + tuple(np.round(np.concatenate([frame[s] for s in SIDES if s in frame]), 5))
-        poly = cache.get(key)
-        if poly is None:
-            poly = cache[key] = support_polygon(frame, sup, length, width)
-        out[i] = signed_distance(zmp[i:i + 1], poly)[0]
+    sides = [s for s in SIDES if s in plan.feet]
+    support = np.asarray(plan.support).astype(str)
+    code = np.select([support == "left", support == "right"], [0.0, 1.0], 2.0)
+    keys = np.concatenate([code[:, None]] + [np.round(np.asarray(plan.feet[s], dtype=float), 5) for s in sides], axis=1)
+    unique, inverse = np.unique(keys, axis=0, return_inverse=True)
+    inverse = np.asarray(inverse).reshape(-1)
+    for g, key in enumerate(unique):
+        members = np.flatnonzero(inverse == g)
+        i = members[0]
+        frame = {s: np.asarray(plan.feet[s][i], dtype=float) for s in sides}
+        poly = support_polygon(frame, str(support[i]), length, width)
+        out[members] = signed_distance(zmp[members], poly)
     return out
 
 

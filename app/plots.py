@@ -97,8 +97,23 @@ def _speeds(plan: Any, robot: Any) -> list[Curve]:
 
 
 def _margin(plan: Any, robot: Any) -> list[Curve]:
-    m = pv.zmp_margins(plan, robot.sole_length, robot.sole_width)
+    m = margin_of(plan, robot)
     return [("ZMP margin", 1000.0 * m, "#8232be", None), ("edge", np.zeros(plan.n), "#e11919", (6.0, 4.0))]
+
+
+_MARGINS: dict[int, tuple[Any, np.ndarray]] = {}
+
+
+def margin_of(plan: Any, robot: Any) -> np.ndarray:
+    """The plan's ZMP margin [m] per frame (:func:`app.planview.zmp_margins`), remembered for the last plans."""
+    hit = _MARGINS.get(id(plan))
+    if hit is not None and hit[0] is plan:
+        return hit[1]
+    m = pv.zmp_margins(plan, robot.sole_length, robot.sole_width)
+    if len(_MARGINS) > 64:
+        _MARGINS.clear()
+    _MARGINS[id(plan)] = (plan, m)
+    return m
 
 
 CHARTS: tuple[ChartSpec, ...] = (

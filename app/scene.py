@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from . import planview as pv
+from .plots import margin_of
 
 # RGB colours of the scene (0-255).
 LEFT = (40, 110, 220)
@@ -294,7 +295,7 @@ class PlanScene:
         q_robot = pv.reorder_columns(q_plan, pv.column_map(tuple(plan.joint_names), robot.joint_names))
         bad = pv.limit_violations(q_robot, robot.lower_limits, robot.upper_limits)
         bad |= pv.speed_violations(q_robot, plan.dt, robot.velocity_limits)
-        margin = pv.zmp_margins(plan, robot.sole_length, robot.sole_width)
+        margin = margin_of(plan, robot)
         support = np.asarray(plan.support).astype(str)
         knee_side = _knee_sides(support)
         return _PlanData(plan=plan, q=q_urdf, poses=self._poser.poses(q_urdf), margin=margin, knee_side=knee_side, bad_joints=bad,
@@ -305,65 +306,111 @@ class PlanScene:
         self._nodes[key] = handle
         return handle
 
-    def _draw_plan(self, d: _PlanData) -> None:
+    def _lines(self, key: str, name: str, segments: np.ndarray, colors: Any, *, thickness: float) -> Any:
+        """Line segments under ``name``: created once, then updated in place (points, colours, visibility)."""
+        segments = np.asarray(segments, dtype=np.float32)
+        visible = len(segments) > 0
+        if not visible:
+            segments = np.zeros((1, 2, 3), np.float32)
+        col = np.asarray(colors, dtype=np.uint8)
+        if col.ndim == 3 and col.shape[0] != segments.shape[0]:
+            col = np.broadcast_to(col[:1], segments.shape).copy()
+        if col.ndim == 1:
+            col = np.broadcast_to(col, segments.shape).copy()
+        h = self._nodes.get(key)
+        if h is None:
+            return self._put(key, self._scene.add_line_segments(self._n(name), segments, col, thickness=thickness,
+                                                                thickness_units="screen", visible=visible))
+        h.points = segments
+        h.colors = col
+        if h.visible != visible:
+            h.visible = visible
+        return h
+
+    def _mesh(self, key: str, name: str, verts: np.ndarray, faces: np.ndarray, color: tuple[int, int, int], *,
+              opacity: float, visible: bool = True) -> Any:
+        """A flat mesh under ``name``: created once, then updated in place."""
+        h = self._nodes.get(key)
+        if h is None:
+            return self._put(key, self._scene.add_mesh_simple(self._n(name), verts, faces, color=color, opacity=opacity,
+                                                              side="double", cast_shadow=False, receive_shadow=False,
+                                                              visible=visible))
+        h.vertices = verts
+        h.faces = faces
+        if tuple(h.color) != tuple(color):
+            h.color = color
+        if h.visible != visible:
+            h.visible = visible
+        return h
+
+    def _points(self, key: str, name: str, points: np.ndarray, color: tuple[int, int, int], *, size: float,
+                visible: bool) -> Any:
+        points = np.asarray(points, dtype=np.float32).reshape(-1, 3)
+        if len(points) == 0:
+            points, visible = np.zeros((1, 3), np.float32), False
+        colors = np.tile(np.array(color, dtype=np.uint8), (len(points), 1))
+        h = self._nodes.get(key)
+        if h is None:
+            return self._put(key, self._scene.add_point_cloud(self._n(name), points, colors, point_size=size,
+                                                              point_shape="circle", precision="float32",
+                                                              visible=visible))
+        h.points = points
+        h.colors = colors
+        if h.visible != visible:
+            h.visible = visible
+        return h
+
+    def _make_markers(self) -> None:
+        """The current-time markers, created once per scene."""
         s = self._scene
+        r = self._marker_radius
+        self._put("cur_zmp", s.add_icosphere(self._n("/current/zmp"), radius=r, color=ZMP, cast_shadow=False))
+        self._put("cur_com", s.add_icosphere(self._n("/current/com"), radius=r * 1.2, color=COM, cast_shadow=False))
+        self._put("cur_com_floor", s.add_icosphere(self._n("/current/com_floor"), radius=r * 0.6, color=COM_FLOOR,
+                                                   cast_shadow=False))
+        self._lines("cur_line", "/current/cog_zmp", np.zeros((1, 2, 3)), COM, thickness=2.0)
+        self._lines("cur_knee", "/current/knee_axis", np.zeros((1, 2, 3)), KNEE_AXIS, thickness=4.0)
+        self._lines("cur_polygon", "/current/support_polygon", np.zeros((1, 2, 3)), SUPPORT, thickness=2.5)
+        self._points("cur_bad", "/current/joint_limits", np.zeros((0, 3)), VIOLATION, size=r * 2.2, visible=False)
+
+    def _draw_plan(self, d: _PlanData) -> None:
         plan = d.plan
         robot = self.robot
+        if "cur_zmp" not in self._nodes:
+            self._make_markers()
         for side, color in (("left", LEFT), ("right", RIGHT)):
             feet = [f for f in d.footprints if f.side == side]
             verts, faces = _sole_mesh(feet, robot.sole_length, robot.sole_width, _FLOOR_LIFT["footprints"])
-            self._put(f"fp_{side}", s.add_mesh_simple(self._n(f"/footprints/{side}"), verts, faces, color=color,
-                                                      opacity=0.45, side="double", cast_shadow=False,
-                                                      receive_shadow=False, visible=len(feet) > 0))
+            self._mesh(f"fp_{side}", f"/footprints/{side}", verts, faces, color, opacity=0.45, visible=len(feet) > 0)
         outline = _sole_outlines(d.footprints, robot.sole_length, robot.sole_width, _FLOOR_LIFT["footprints"] + 1e-4)
         colors = np.array([LEFT if f.side == "left" else RIGHT for f in d.footprints for _ in range(4)], dtype=np.uint8)
-        self._put("fp_outline", s.add_line_segments(
-            self._n("/footprints/outline"), outline, np.repeat(colors[:, None, :], 2, axis=1) if len(outline) else (0, 0, 0),
-            thickness=1.5, thickness_units="screen", visible=len(outline) > 0))
+        self._lines("fp_outline", "/footprints/outline", outline,
+                    np.repeat(colors[:, None, :], 2, axis=1) if len(outline) else np.array(LEFT, np.uint8),
+                    thickness=1.5)
         idx = pv.decimation(plan.n, MAX_TRACE_POINTS)
         zmp_ref = _lift(np.asarray(plan.zmp_ref)[idx], _FLOOR_LIFT["zmp_ref"])
-        self._put("zmp_ref", s.add_line_segments(self._n("/traces/zmp_ref"), pv.polyline_segments(zmp_ref), ZMP_REF,
-                                                 thickness=2.0, thickness_units="screen"))
+        self._lines("zmp_ref", "/traces/zmp_ref", pv.polyline_segments(zmp_ref), np.array(ZMP_REF, np.uint8),
+                    thickness=2.0)
         zmp = _lift(np.asarray(plan.zmp)[idx], _FLOOR_LIFT["zmp"])
         segs = pv.polyline_segments(zmp)
         outside = d.margin[idx] < 0
         seg_bad = outside[:-1] | outside[1:]
         seg_colors = np.where(seg_bad[:, None, None], np.array(VIOLATION, dtype=np.uint8),
                               np.array(ZMP, dtype=np.uint8)).astype(np.uint8)
-        seg_colors = np.broadcast_to(seg_colors, segs.shape).copy() if len(segs) else np.array(ZMP, dtype=np.uint8)
-        self._put("zmp", s.add_line_segments(self._n("/traces/zmp"), segs, seg_colors, thickness=3.0,
-                                             thickness_units="screen"))
+        seg_colors = np.broadcast_to(seg_colors, segs.shape).copy()
+        self._lines("zmp", "/traces/zmp", segs, seg_colors, thickness=3.0)
         com = np.asarray(plan.com)[idx]
-        self._put("com", s.add_line_segments(self._n("/traces/com"), pv.polyline_segments(com), COM,
-                                             thickness=2.5, thickness_units="screen"))
-        self._put("com_floor", s.add_line_segments(self._n("/traces/com_floor"),
-                                                   pv.polyline_segments(_lift(com[:, :2], _FLOOR_LIFT["com_floor"])),
-                                                   COM_FLOOR, thickness=1.5, thickness_units="screen"))
+        self._lines("com", "/traces/com", pv.polyline_segments(com), np.array(COM, np.uint8), thickness=2.5)
+        self._lines("com_floor", "/traces/com_floor", pv.polyline_segments(_lift(com[:, :2], _FLOOR_LIFT["com_floor"])),
+                    np.array(COM_FLOOR, np.uint8), thickness=1.5)
         bad_frames = np.flatnonzero(d.bad_joints.any(axis=1))
+        pts = np.zeros((0, 3))
         if len(bad_frames):
             bad_frames = bad_frames[pv.decimation(len(bad_frames), MAX_VIOLATION_FRAMES)]
             pos = self._kin.positions(np.asarray(plan.base), _plan_q_robot(plan, self.robot), bad_frames)
             pts = pos[d.bad_joints[bad_frames]]
-        else:
-            pts = np.zeros((1, 3))
-        self._put("violations", s.add_point_cloud(self._n("/traces/violations"), pts.astype(np.float32), VIOLATION,
-                                                  point_size=self._marker_radius * 0.8, point_shape="circle",
-                                                  precision="float32", visible=len(bad_frames) > 0))
-        # current-time markers
-        r = self._marker_radius
-        self._put("cur_zmp", s.add_icosphere(self._n("/current/zmp"), radius=r, color=ZMP, cast_shadow=False))
-        self._put("cur_com", s.add_icosphere(self._n("/current/com"), radius=r * 1.2, color=COM, cast_shadow=False))
-        self._put("cur_com_floor", s.add_icosphere(self._n("/current/com_floor"), radius=r * 0.6, color=COM_FLOOR,
-                                                   cast_shadow=False))
-        self._put("cur_line", s.add_line_segments(self._n("/current/cog_zmp"), np.zeros((1, 2, 3)), COM,
-                                                  thickness=2.0, thickness_units="screen"))
-        self._put("cur_knee", s.add_line_segments(self._n("/current/knee_axis"), np.zeros((1, 2, 3)), KNEE_AXIS,
-                                                  thickness=4.0, thickness_units="screen"))
-        self._put("cur_polygon", s.add_line_segments(self._n("/current/support_polygon"), np.zeros((1, 2, 3)),
-                                                     SUPPORT, thickness=2.5, thickness_units="screen"))
-        self._put("cur_bad", s.add_point_cloud(self._n("/current/joint_limits"), np.zeros((1, 3), np.float32),
-                                               VIOLATION, point_size=r * 2.2, point_shape="circle",
-                                               precision="float32", visible=False))
+        self._points("violations", "/traces/violations", pts, VIOLATION, size=self._marker_radius * 0.8,
+                     visible=len(pts) > 0)
 
     def _draw_pinned(self, d: _PlanData | None) -> None:
         s = self._scene
@@ -380,19 +427,16 @@ class PlanScene:
         idx = pv.decimation(plan.n, MAX_TRACE_POINTS)
         outline = _sole_outlines(d.footprints, self.robot.sole_length, self.robot.sole_width,
                                  _FLOOR_LIFT["footprints"] + 2e-4)
-        self._put("pin_fp", s.add_line_segments(self._n("/pinned/footprints"), outline if len(outline) else
-                                                np.zeros((1, 2, 3)), PINNED, thickness=1.5, thickness_units="screen",
-                                                visible=len(outline) > 0))
-        self._put("pin_zmp_ref", s.add_line_segments(
-            self._n("/pinned/traces/zmp_ref"),
-            pv.polyline_segments(_lift(np.asarray(plan.zmp_ref)[idx], _FLOOR_LIFT["zmp_ref"])), PINNED,
-            thickness=1.5, thickness_units="screen"))
-        self._put("pin_zmp", s.add_line_segments(
-            self._n("/pinned/traces/zmp"), pv.polyline_segments(_lift(np.asarray(plan.zmp)[idx], _FLOOR_LIFT["zmp"])),
-            PINNED_ZMP, thickness=2.5, thickness_units="screen"))
-        self._put("pin_com", s.add_line_segments(self._n("/pinned/traces/com"),
-                                                 pv.polyline_segments(np.asarray(plan.com)[idx]), PINNED,
-                                                 thickness=2.0, thickness_units="screen"))
+        grey = np.array(PINNED, np.uint8)
+        self._lines("pin_fp", "/pinned/footprints", outline, grey, thickness=1.5)
+        self._lines("pin_zmp_ref", "/pinned/traces/zmp_ref",
+                    pv.polyline_segments(_lift(np.asarray(plan.zmp_ref)[idx], _FLOOR_LIFT["zmp_ref"])), grey,
+                    thickness=1.5)
+        self._lines("pin_zmp", "/pinned/traces/zmp",
+                    pv.polyline_segments(_lift(np.asarray(plan.zmp)[idx], _FLOOR_LIFT["zmp"])),
+                    np.array(PINNED_ZMP, np.uint8), thickness=2.5)
+        self._lines("pin_com", "/pinned/traces/com", pv.polyline_segments(np.asarray(plan.com)[idx]), grey,
+                    thickness=2.0)
         same_robot = tuple(plan.joint_names) == tuple(self.robot.joint_names)
         if same_robot and self._ghost is None:
             from viser.extras import ViserUrdf
@@ -453,14 +497,14 @@ class PlanScene:
             self._support_key = key
             poly = pv.support_polygon(feet, support, self.robot.sole_length, self.robot.sole_width)
             closed = _lift(poly, _FLOOR_LIFT["polygon"])
-            nodes["cur_polygon"].points = np.stack([closed, np.roll(closed, -1, axis=0)], axis=1).astype(np.float32)
+            self._lines("cur_polygon", "/current/support_polygon", np.stack([closed, np.roll(closed, -1, axis=0)], axis=1),
+                        np.array(SUPPORT, np.uint8), thickness=2.5)
             loaded = [s for s in pv.SIDES if s in feet and support in (s, "double")]
             verts, faces = _sole_mesh([pv.Footprint(s, feet[s][0], feet[s][1], feet[s][3], 0, 0) for s in loaded],
                                       self.robot.sole_length, self.robot.sole_width, _FLOOR_LIFT["support"])
             color = LEFT if loaded == ["left"] else RIGHT if loaded == ["right"] else (90, 90, 200)
-            nodes["fp_support"] = self._scene.add_mesh_simple(
-                self._n("/footprints/support"), verts, faces, color=tuple(int(0.75 * c) for c in color),
-                opacity=0.9, side="double", cast_shadow=False, receive_shadow=False)
+            self._mesh("fp_support", "/footprints/support", verts, faces, tuple(int(0.75 * c) for c in color),
+                       opacity=0.9, visible=bool(loaded))
         if self._ghost is not None and self._pinned is not None:
             p = self._pinned.plan
             j = pv.frame_index(p.n, p.dt, t)

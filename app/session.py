@@ -138,7 +138,7 @@ class Session:
             self.panel.progress.animated = True
             self.panel.progress.value = 5.0
             if self.plan is None:
-                self.panel.status.content = "⏳ Planning…"
+                self.panel.status.content = "Planning…"
         self.app.pool.submit(self.key, request)
         return seq
 
@@ -166,7 +166,7 @@ class Session:
             newest = seq == self.seq
             status = mv.status_markdown(plan, final=final)
             if not newest:
-                status = "⏳ Planning the newest values… (showing an earlier result)"
+                status = "Planning the newest values… (showing an earlier result)"
             p.status.content = status
             if final and newest:
                 p.progress.value = 100.0
@@ -194,7 +194,7 @@ class Session:
                 bits.append(f"iteration {progress.iteration}")
             if progress.zmp_error is not None and math.isfinite(progress.zmp_error):
                 bits.append(f"max ZMP error {1000 * progress.zmp_error:.2f} mm")
-            self.panel.status.content = "⏳ " + (", ".join(bits) if bits else "Planning…")
+            self.panel.status.content = "Planning: " + (", ".join(bits) if bits else "…")
 
     def _on_error(self, exc: BaseException, seq: int) -> None:
         self._fail(seq, describe_error(exc))
@@ -213,7 +213,7 @@ class Session:
             p.progress.animated = False
             p.progress.value = 0.0
             kept = " The last good plan stays on screen." if self.plan is not None else ""
-            p.status.content = f"⚠️ **Could not plan:** {message}.{kept}"
+            p.status.content = f"**Could not plan:** {message}.{kept}"
             self._show_failure_note(message)
             self._cond.notify_all()
 
@@ -420,7 +420,7 @@ class Session:
         except PlannerError as exc:
             with self._lock:
                 self.last_error = str(exc)
-                self.panel.preset_info.content = f"⚠️ **Preset not loaded:** {exc}"
+                self.panel.preset_info.content = f"**Preset not loaded:** {exc}"
             self.notify("Preset not loaded", str(exc), client=client, auto_close=15.0)
             return False
         self.apply_preset(preset, client=client)
@@ -455,7 +455,7 @@ class Session:
             else:
                 self.panel.set_param_values(values)
             title = preset.name or f"{preset.robot} {preset.planner}"
-            self.panel.preset_info.content = f"Loaded **{title}**." + (f"  \n⚠️ {note}" if note else "")
+            self.panel.preset_info.content = f"Loaded **{title}**." + (f"  \n**Note:** {note}" if note else "")
         if note:
             self.notify("Preset loaded with a change", note, color="yellow", client=client)
         self.request_plan()
@@ -492,18 +492,18 @@ class Session:
         self._send(f"{_safe(robot.name)}-{_safe(plan.planner)}{suffix}", bytes(result.data), client)
         notes = [str(w) for w in list(getattr(result, "warnings", []) or [])]
         n_viol = len(list(getattr(result, "violations", []) or []))
-        text = f"✅ Exported {len(result.data)} bytes ({fmt}, {rate_hz:g} Hz)."
+        text = f"Exported {len(result.data)} bytes ({fmt}, {rate_hz:g} Hz)."
         if n_viol:
-            text += f"  \n⚠️ {n_viol} servo-limit violation(s) were allowed."
+            text += f"  \n**Warning:** {n_viol} servo-limit violation(s) were allowed."
         if notes:
-            text += "  \n" + "  \n".join(f"⚠️ {w}" for w in notes[:6])
+            text += "  \n" + "  \n".join(f"**Warning:** {w}" for w in notes[:6])
         with self._lock:
             self.panel.export_status.content = text
         return True
 
     def _export_note(self, message: str, client: Any | None) -> None:
         with self._lock:
-            self.panel.export_status.content = f"⚠️ {message}"
+            self.panel.export_status.content = f"**Not done:** {message}"
         self.notify("Export", message, color="yellow", client=client, auto_close=15.0)
 
     def download_replay(self, *, client: Any | None = None) -> bool:
@@ -526,7 +526,7 @@ class Session:
         data = html.encode("utf-8") if isinstance(html, str) else bytes(html)
         self._send(f"{_safe(robot.name)}-{_safe(plan.planner)}-replay.html", data, client)
         with self._lock:
-            self.panel.export_status.content = f"✅ Replay downloaded ({len(data) // 1024} kB)."
+            self.panel.export_status.content = f"Replay downloaded ({len(data) // 1024} kB)."
         return True
 
     def download_plan(self, *, client: Any | None = None) -> bool:
@@ -604,6 +604,18 @@ def plan_problem(plan: Any, robot: Any) -> str:
         arr = np.asarray(getattr(plan, name), dtype=float)
         if not np.all(np.isfinite(arr)):
             return f"the plan's {name} contains non-finite numbers (the walk is infeasible with these values)"
+    feet = np.concatenate([np.asarray(v, dtype=float)[:, :2] for v in plan.feet.values()]) if plan.feet else \
+        np.zeros((1, 2))
+    if not np.all(np.isfinite(feet)):
+        return "the plan's feet contain non-finite numbers (the walk is infeasible with these values)"
+    reach = max(1.0, 10.0 * robot_height(robot))
+    lo, hi = feet.min(axis=0) - reach, feet.max(axis=0) + reach
+    for name, label in (("zmp", "ZMP"), ("com", "centre of gravity"), ("base", "waist")):
+        xy = np.asarray(getattr(plan, name), dtype=float)[:, :2]
+        if np.any(xy < lo) or np.any(xy > hi):
+            far = float(np.max(np.abs(xy)))
+            return (f"the planner diverged: the {label} reaches {far:.3g} m from the start "
+                    "(try a shorter step, a longer step period or a lower COG height)")
     missing = set(robot.joint_names) - set(plan.joint_names)
     if missing:
         return f"the plan lacks joints of robot {robot.name}: {', '.join(sorted(missing))}"

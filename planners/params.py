@@ -68,8 +68,9 @@ class Param:
         return self.default
 
     def _snap(self, value: float) -> float:
+        """Snap a robot-derived default down onto the slider grid (down: a lower COG stays reachable)."""
         if self.step and self.min is not None:
-            k = round((value - self.min) / self.step)
+            k = math.floor((value - self.min) / self.step + 1e-9)
             value = self.min + k * self.step
             value = round(value, 12)
         return int(value) if self.integer else float(value)
@@ -149,7 +150,7 @@ SHARED: dict[str, Param] = {p.name: p for p in (
     Param("step_period", "Step period", 0.6, 0.2, 4.0, 0.05, "s", "duration of one step (half a walking cycle)"),
     Param("sway_width", "Sway width", 0.03, 0.0, 0.12, 0.002, "m",
           "peak-to-peak lateral sway of the centre of gravity (Kurazume Sec. II)"),
-    Param("com_height", "COG height", 0.17, 0.05, 0.6, 0.005, "m",
+    Param("com_height", "COG height", 0.17, 0.05, 0.6, 0.001, "m",
           "height of the centre of gravity for the pendulum models; default: the robot's [stand] com_height",
           robot_default=_stand_com_height),
     Param("double_support_ratio", "Double support", 0.2, 0.0, 0.6, 0.02, "",

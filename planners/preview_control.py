@@ -1,31 +1,34 @@
-"""ZMP preview control on the cart-table model (Kajita et al., ICRA 2003, Sec. III).
+"""ZMP preview control on the cart-table model (Kajita et al., ICRA 2003).
+
+The labels (C1)–(C5) below are this module's; the gain formulas are those
+the paper takes from Katayama et al. (Int. J. Control 41(3), 1985).
 
 The cart-table model is a point mass at the constant height ``z_c`` [m]
 moving on a massless table; its ZMP is
 
-    p = x − (z_c / g) ẍ                                        (Kajita Eq. 5)
+    p = x − (z_c / g) ẍ                                        (C1)
 
 With the jerk ``u = d³x/dt³`` as input and the sampling time ``dt`` [s], the
-discrete system is (Kajita Eq. 6)
+discrete system is
 
     x(k+1) = A x(k) + b u(k),   p(k) = c x(k),
     x = (x, ẋ, ẍ),  A = [[1, dt, dt²/2], [0, 1, dt], [0, 0, 1]],
-    b = (dt³/6, dt²/2, dt),  c = (1, 0, −z_c/g).
+    b = (dt³/6, dt²/2, dt),  c = (1, 0, −z_c/g).               (C2)
 
-The servo controller minimises (Kajita Eq. 7, Katayama's incremental form)
+The servo controller minimises (Katayama's incremental form)
 
-    J = Σ_i  Q_e e(i)² + Δx(i)ᵀ Q_x Δx(i) + R Δu(i)²,   e = p − p_ref,
+    J = Σ_i  Q_e e(i)² + Δx(i)ᵀ Q_x Δx(i) + R Δu(i)²,   e = p − p_ref,      (C3)
 
 over the augmented state X̃ = (e, Δx) with Ã = [[1, cA], [0, A]],
 b̃ = (cb, b), Ĩ = (1, 0, 0, 0), F̃ = (cA; A).  With P the solution of the
 discrete algebraic Riccati equation of (Ã, b̃, Q̃ = diag(Q_e, Q_x), R) and
-s = R + b̃ᵀ P b̃, the optimal input is (Kajita Eq. 8)
+s = R + b̃ᵀ P b̃, the optimal input is
 
-    u(k) = −G_I Σ_{i=0..k} e(i) − G_x x(k) − Σ_{j=1..N_L} G_p(j) p_ref(k+j),
+    u(k) = −G_I Σ_{i=0..k} e(i) − G_x x(k) − Σ_{j=1..N_L} G_p(j) p_ref(k+j),   (C4)
 
     G_I = b̃ᵀ P Ĩ / s,   G_x = b̃ᵀ P F̃ / s,
     G_p(1) = −G_I,  X(1) = −Ã_cᵀ P Ĩ,  G_p(j) = b̃ᵀ X(j−1) / s,  X(j) = Ã_cᵀ X(j−1),
-    Ã_c = Ã − b̃ b̃ᵀ P Ã / s                                     (Kajita Eqs. 9–10).
+    Ã_c = Ã − b̃ b̃ᵀ P Ã / s.                                   (C5)
 
 :func:`preview_gains` computes and caches these gains once per
 ``(dt, z_c, Q_e, Q_x, R, horizon)``; :func:`simulate` runs the closed loop
@@ -46,15 +49,15 @@ import scipy.signal
 from .errors import ParamError
 
 GRAVITY = 9.80665  # [m/s²]
-DEFAULT_HORIZON = 1.6  # [s], Kajita 2003 Sec. III-B
+DEFAULT_HORIZON = 1.6  # [s], the preview time of Kajita et al. 2003
 DEFAULT_Q_E = 1.0
-DEFAULT_R = 1e-6
+DEFAULT_R = 1e-6  # [s⁶/m²] with Q_e = 1: the weights of Kajita et al. 2003 (HRP-2, z_c = 0.814 m, dt = 5 ms)
 _MODAL_COND_MAX = 1e7  # above this the closed loop is simulated sample by sample
 
 
 @dataclass(frozen=True)
 class CartTable:
-    """The discrete cart-table model (Kajita Eq. 6): ``A`` (3,3), ``b`` (3,), ``c`` (3,)."""
+    """The discrete cart-table model (C2): ``A`` (3,3), ``b`` (3,), ``c`` (3,)."""
 
     dt: float
     com_height: float
@@ -66,12 +69,14 @@ class CartTable:
 
 @dataclass(frozen=True)
 class PreviewGains:
-    """The optimal preview servo gains of Kajita Eqs. 8–10 for one cart-table model.
+    """The optimal preview servo gains of (C4)–(C5) for one cart-table model.
 
     ``G_I`` integral gain [m/s³ per m·sample], ``G_x`` (3,) state feedback,
     ``G_p`` (N_L,) preview gains on ``p_ref(k+1) ... p_ref(k+N_L)``, ``P`` (4,4)
     the Riccati solution of the augmented system, ``closed_loop`` (4,4) the
-    closed-loop matrix of the state ``(Σ_{i<k} e(i), x(k))``.
+    closed-loop matrix of the state ζ(k) = ``(Σ_{i<k} e(i), x(k))`` and
+    ``closed_loop_input`` (4,2) how ``(p_ref(k), f(k))`` drive it, with
+    f(k) = −Σ_j G_p(j) p_ref(k+j).
     """
 
     model: CartTable
@@ -114,7 +119,7 @@ class PreviewResult:
 
 
 def cart_table(dt: float, com_height: float, gravity: float = GRAVITY) -> CartTable:
-    """The discrete cart-table model with the jerk as input (Kajita Eq. 6); ``dt`` [s], ``com_height`` [m]."""
+    """The discrete cart-table model with the jerk as input (C2); ``dt`` [s], ``com_height`` [m]."""
     _check_positive(dt=dt, com_height=com_height, gravity=gravity)
     A = np.array([[1.0, dt, dt * dt / 2.0], [0.0, 1.0, dt], [0.0, 0.0, 1.0]])
     b = np.array([dt ** 3 / 6.0, dt * dt / 2.0, dt])
@@ -126,12 +131,12 @@ def cart_table(dt: float, com_height: float, gravity: float = GRAVITY) -> CartTa
 
 def preview_gains(dt: float, com_height: float, *, horizon: float = DEFAULT_HORIZON, q_e: float = DEFAULT_Q_E,
                   r: float = DEFAULT_R, q_x: float = 0.0, gravity: float = GRAVITY) -> PreviewGains:
-    """The optimal preview gains (Kajita Eqs. 8–10), computed once and cached.
+    """The optimal preview gains (C4)–(C5), computed once and cached.
 
     ``dt`` sampling time [s], ``com_height`` z_c [m], ``horizon`` preview time
     [s] (N_L = round(horizon/dt) samples), ``q_e`` weight on the ZMP error
     [1/m²], ``r`` weight on the jerk increment [s⁶/m²], ``q_x`` weight on the
-    state increments (a scalar times the identity; Kajita uses 0).  Only the
+    state increments (a scalar times the identity; Kajita et al. use 0).  Only the
     ratio r/q_e shapes the response.  The same arguments return the same object.
     """
     _check_positive(dt=dt, com_height=com_height, horizon=horizon, q_e=q_e, r=r, gravity=gravity)
@@ -163,7 +168,7 @@ def _gains_cached(dt: float, com_height: float, horizon: float, q_e: float, r: f
 
 
 def augmented_system(model: CartTable) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The servo system of Kajita Eq. 7: Ã (4,4), b̃ (4,), Ĩ (4,), F̃ (4,3) on the state (e, Δx)."""
+    """The servo system of (C3): Ã (4,4), b̃ (4,), Ĩ (4,), F̃ (4,3) on the state (e, Δx)."""
     A, b, c = model.A, model.b, model.c
     A_t = np.zeros((4, 4))
     A_t[0, 0] = 1.0
@@ -177,7 +182,7 @@ def augmented_system(model: CartTable) -> tuple[np.ndarray, np.ndarray, np.ndarr
 
 def gains_from_riccati(P: np.ndarray, A_t: np.ndarray, b_t: np.ndarray, I_t: np.ndarray, F_t: np.ndarray,
                        r: float, n_preview: int) -> tuple[float, np.ndarray, np.ndarray]:
-    """G_I, G_x (3,) and G_p (n_preview,) from a Riccati solution P (Kajita Eqs. 9–10)."""
+    """G_I, G_x (3,) and G_p (n_preview,) from a Riccati solution P (C5)."""
     s = float(r + b_t @ P @ b_t)
     G_I = float(b_t @ P @ I_t) / s
     G_x = (b_t @ P @ F_t) / s
@@ -228,7 +233,7 @@ def preview_feedforward(ref: np.ndarray, gains: PreviewGains) -> np.ndarray:
 
 def simulate(ref: np.ndarray, gains: PreviewGains, *, start: np.ndarray | float | None = None,
              exact_start: bool = True) -> PreviewResult:
-    """Run the preview servo (Kajita Eq. 8) over a whole reference ZMP, from rest.
+    """Run the preview servo (C4) over a whole reference ZMP, from rest.
 
     ``ref`` (N,) or (N,K) reference ZMP [m], one column per horizontal axis;
     ``start`` the initial COG position [m] per column, at rest (default ``ref[0]``).
@@ -238,9 +243,9 @@ def simulate(ref: np.ndarray, gains: PreviewGains, *, start: np.ndarray | float 
 
         u(k) = −G_I Σ_{i≤k} e(i) − G_x (x(k) − x(0)) − Σ_j G_p(j) (p_ref(k+j) − p_ref(j−1)),
 
-    the LQ optimum of Kajita Eq. 7 from rest (``exact_start=True``).  Kajita
-    Eq. 8 drops the constant terms, which vanish when the reference is constant
-    over the first preview window; ``exact_start=False`` applies Eq. 8 as printed,
+    the LQ optimum of (C3) from rest (``exact_start=True``).  The printed
+    law (C4) drops the constant terms, which vanish when the reference is constant
+    over the first preview window; ``exact_start=False`` applies (C4) as printed,
     in coordinates centred on ``ref[0]``.  The reference is held at its last
     value past the end.
 
@@ -258,7 +263,7 @@ def simulate(ref: np.ndarray, gains: PreviewGains, *, start: np.ndarray | float 
 
 def simulate_loop(ref: np.ndarray, gains: PreviewGains, *, start: np.ndarray | float | None = None,
                   exact_start: bool = True) -> PreviewResult:
-    """The law of :func:`simulate`, written sample by sample as in Kajita Eq. 8 (slower; for checking)."""
+    """The law of :func:`simulate`, written sample by sample as in (C4) (slower; for checking)."""
     rel, x0, offset, squeeze = _prepare(ref, start)
     model = gains.model
     n, k = rel.shape
@@ -280,7 +285,7 @@ def simulate_loop(ref: np.ndarray, gains: PreviewGains, *, start: np.ndarray | f
 
 
 def _start_constant(rel: np.ndarray, x0: np.ndarray, gains: PreviewGains, exact: bool) -> np.ndarray:
-    """κ = G_x x(0) + Σ_j G_p(j) p_ref(j−1) (exact start from rest), or 0 (Kajita Eq. 8 as printed); (K,)."""
+    """κ = G_x x(0) + Σ_j G_p(j) p_ref(j−1) (exact start from rest), or 0 ((C4) as printed); (K,)."""
     if not exact:
         return np.zeros(rel.shape[1])
     n_l = gains.n_preview

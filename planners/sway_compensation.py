@@ -69,6 +69,8 @@ GRAVITY = 9.81  # [m/s²]
 W_DOUBLE = 0.02      # ZMP tracking in double support: the ZMP may travel freely between the soles
 W_CURVE = 1e-4       # ZMP acceleration (s2) smoothness, per (step period)⁴
 W_SWAY = 1.0         # soft sway-width conditions inside the start/stop blocks
+W_KINK = 0.05        # jumps of the ZMP velocity between segments, per (step period)³
+EDGE_MARGIN = 0.005  # [m] keep the reference ZMP this far inside the sole edges (at most half the room)
 START_WINDOWS = 3    # windows from rest to the first periodic state
 STOP_WINDOWS = 3     # windows from the last periodic state to rest
 
@@ -167,7 +169,9 @@ class SwayTrajectory:
     straight-coordinate samples ``cog_uy``, ``cog_uy_vel``, ``cog_uy_acc``,
     ``zmp_uy`` (N,2) (first column in steps); world samples ``cog`` (N,3) [m]
     (z = the constant COG height), ``zmp`` (N,2) [m], ``heading`` (N,) [rad]
-    the path heading at the COG's progress.
+    the path heading at the COG's progress; ``zmp_in_soles`` False when the
+    ZMP could not be kept inside the support polygon (the sway width does not
+    suit the other parameters).
     """
 
     t: np.ndarray
@@ -184,6 +188,7 @@ class SwayTrajectory:
     zmp: np.ndarray
     heading: np.ndarray
     periodic_speed: float
+    zmp_in_soles: bool = True
 
     def segments_m(self) -> list[Segment]:
         """The segments in metres (x = step_length · u); needs step_length > 0."""
@@ -213,6 +218,7 @@ class _Spec:
     phase: str
     nominal: tuple[float, float]   # s_nom(τ) = n0 + n1 τ
     window: int
+    limits: tuple[float, float] | None = None   # admissible range of s (ZMP inside the soles / hull)
 
 
 class _Chain:
@@ -233,6 +239,8 @@ class _Chain:
         self.eq_rhs: list[float] = []
         self.H = np.zeros((self.n, self.n))
         self.g = np.zeros(self.n)
+        self.in_rows: list[np.ndarray] = []
+        self.in_rhs: list[float] = []
 
     def state(self, j: int, tau: float) -> tuple[np.ndarray, np.ndarray]:
         """Rows (4, n) and offsets (4,) of (u, u̇, y, ẏ) at local time τ of segment j."""
@@ -271,14 +279,40 @@ class _Chain:
                 self.eq_rows.append(r)
                 self.eq_rhs.append(float(v - o))
 
+    def le(self, row: np.ndarray, bound: float) -> None:
+        """Inequality ``row · z ≤ bound``."""
+        self.in_rows.append(row)
+        self.in_rhs.append(float(bound))
+
+    def add_limits(self, points: int = 6) -> None:
+        """``limits[0] ≤ s(τ) ≤ limits[1]`` at ``points`` times of every segment that has limits."""
+        for j, sp in enumerate(self.specs):
+            if sp.limits is None:
+                continue
+            # τ = 0 is the previous segment's end (the ZMP is continuous); it is checked again where
+            # a single support begins, whose limits are the narrower ones
+            fresh = j == 0 or (sp.phase == "single" and self.specs[j - 1].phase != "single")
+            for tau in np.linspace(0.0, sp.T, points)[(0 if fresh else 1):]:
+                r = self.s_row(j, float(tau))
+                self.le(r, sp.limits[1])
+                self.le(-r, -sp.limits[0])
+
     def ob(self, rows: np.ndarray, off: np.ndarray, value: np.ndarray, weight: float) -> None:
         rows = np.atleast_2d(rows)
         resid = np.atleast_1d(value) - np.atleast_1d(off)
         self.H += weight * rows.T @ rows
         self.g += weight * rows.T @ resid
 
-    def build_common(self, step_period: float) -> None:
-        """Continuity (COG C¹, ZMP C⁰) between segments, ZMP tracking and smoothness."""
+    def sdot_row(self, j: int, tau: float) -> np.ndarray:
+        r = np.zeros(self.n)
+        r[7 * j + 5:7 * j + 7] = (1.0, 2.0 * tau)
+        return r
+
+    def build_common(self, step_period: float, step_length: float = 1.0) -> None:
+        """Continuity (COG C¹, ZMP C⁰) between segments, ZMP tracking and smoothness.
+
+        ``step_length`` [m] converts u into metres for the ZMP-velocity penalty.
+        """
         for j in range(len(self.specs) - 1):
             a, b = self.specs[j], self.specs[j + 1]
             r0, o0 = self.state(j, a.T)
@@ -290,6 +324,11 @@ class _Chain:
                 z0, p0 = self.zmp(j, a.T)
                 z1, p1 = self.zmp(j + 1, 0.0)
                 self.eq(z0 - z1, p0 - p1, np.zeros(2))
+            # ZMP velocity [m/s] on both sides of the junction should agree (a soft condition)
+            da = np.array([step_length * (a.b[0] - a.a[0]), a.b[1] - a.a[1]])
+            db = np.array([step_length * (b.b[0] - b.a[0]), b.b[1] - b.a[1]])
+            rows = np.outer(da, self.sdot_row(j, a.T)) - np.outer(db, self.sdot_row(j + 1, 0.0))
+            self.ob(rows, np.zeros(2), np.zeros(2), W_KINK * step_period ** 3)
         L2 = self.scale ** 2
         for j, sp in enumerate(self.specs):
             k = 7 * j
@@ -302,28 +341,92 @@ class _Chain:
             self.g[k + 4:k + 7] += V.T @ (wq * target)
             self.H[k + 6, k + 6] += 4.0 * L2 * W_CURVE * step_period ** 4 * sp.T
 
-    def solve(self) -> np.ndarray:
-        C = np.array(self.eq_rows)
-        d = np.array(self.eq_rhs)
+    def _kkt(self, C: np.ndarray, d: np.ndarray) -> np.ndarray | None:
         n, m = self.n, C.shape[0]
         K = np.zeros((n + m, n + m))
         K[:n, :n] = self.H
         K[:n, n:] = C.T
         K[n:, :n] = C
         rhs = np.concatenate([self.g, d])
+        bad = lambda x: not np.all(np.isfinite(x)) or np.abs(K @ x - rhs).max() > 1e-7 * (1.0 + np.abs(rhs).max())  # noqa: E731
         try:
             sol = np.linalg.solve(K, rhs)
-            if not np.all(np.isfinite(sol)):
-                raise np.linalg.LinAlgError
         except np.linalg.LinAlgError:
-            sol = scipy.linalg.lstsq(K, rhs, cond=1e-13)[0]
-        return sol[:n]
+            sol = None
+        if sol is None or bad(sol):
+            # repeated conditions (an active bound that continuity already implies): least squares
+            sol = scipy.linalg.lstsq(K, rhs, cond=1e-12)[0]
+            if bad(sol):
+                return None
+        return sol
+
+    def solve(self, max_rounds: int = 60) -> tuple[np.ndarray, bool]:
+        """Minimise the objective under the equalities and, where possible, the inequalities.
+
+        A primal active-set loop: add the most violated inequality of each
+        segment, drop active ones with negative multipliers, until none is
+        violated.  Returns ``(z, feasible)``; when the inequalities cannot be
+        met together with the equalities, ``z`` meets the equalities only.
+        """
+        C = np.array(self.eq_rows)
+        d = np.array(self.eq_rhs)
+        sol = self._kkt(C, d)
+        if sol is None:
+            sol = scipy.linalg.lstsq(np.block([[self.H, C.T], [C, np.zeros((C.shape[0], C.shape[0]))]]),
+                                     np.concatenate([self.g, d]), cond=1e-13)[0]
+            return sol[:self.n], False
+        base = sol[:self.n]
+        if not self.in_rows:
+            return base, True
+        G = np.array(self.in_rows)
+        h = np.array(self.in_rhs)
+        per_seg = np.array([int(np.flatnonzero(r[:self.n])[0]) // 7 for r in G])
+        active: list[int] = []
+        z = base
+        tol = 1e-9
+        for _ in range(max_rounds):
+            viol = G @ z - h
+            if viol.max() > tol:
+                new = []
+                for seg in np.unique(per_seg[viol > tol]):
+                    idx = np.flatnonzero((per_seg == seg) & (viol > tol))
+                    new.append(int(idx[np.argmax(viol[idx])]))
+                active.extend(i for i in new if i not in active)
+            else:
+                if not active:
+                    return z, True
+                lam = sol[self.n + C.shape[0]:]
+                if lam.min() >= -1e-9:
+                    return z, True
+                active.pop(int(np.argmin(lam)))
+            sol = self._kkt(np.vstack([C, G[active]]), np.concatenate([d, h[active]]))
+            if sol is None:
+                return base, False
+            z = sol[:self.n]
+        viol = G @ z - h
+        return (z, True) if viol.max() <= 1e-6 else (base, False)
 
 
 # ---------------------------------------------------------------------------
 
-def _window_specs(fs: Footsteps, k: int) -> list[_Spec]:
-    """Segments of window k (0: start, n: stop, else mid-SS of step k → mid-SS of step k+1)."""
+def _room(a, b, step_length: float, sole: tuple[float, float]) -> float:
+    """How far (in units of s) the ZMP may go past a sole centre along the line a→b and stay in the sole."""
+    d = np.array([step_length * (b[0] - a[0]), b[1] - a[1]])
+    ell = float(np.linalg.norm(d))
+    if ell < 1e-12:
+        return 0.0
+    u = np.abs(d) / ell
+    ext = min(0.5 * sole[0] / u[0] if u[0] > 1e-12 else np.inf, 0.5 * sole[1] / u[1] if u[1] > 1e-12 else np.inf)
+    return max(ext - EDGE_MARGIN, 0.5 * ext) / ell
+
+
+def _window_specs(fs: Footsteps, k: int, sole: tuple[float, float] | None = None) -> list[_Spec]:
+    """Segments of window k (0: start, n: stop, else mid-SS of step k → mid-SS of step k+1).
+
+    With ``sole`` (length, width) [m] each segment carries the range of s that
+    keeps the ZMP in the support sole (single support) or between the soles'
+    far edges (double support).
+    """
     n = fs.n_steps
     t_ss, t_ds, T = fs.single_time, fs.double_time, fs.step_period
     P = {p.index: (p.u, p.y) for p in fs.prints}
@@ -333,11 +436,15 @@ def _window_specs(fs: Footsteps, k: int) -> list[_Spec]:
     def add(t0: float, dur: float, a, b, phase: str, s_from: float, s_to: float, pieces: int) -> None:
         if dur <= 1e-12:
             return
+        lim = None
+        if sole is not None:
+            r = _room(a, b, fs.step_length, sole)
+            lim = (s_from - r, s_from + r) if phase == "single" else (-r, 1.0 + r)
         for i in range(pieces):
             ta = t0 + dur * i / pieces
             n0 = s_from + (s_to - s_from) * i / pieces
             n1 = (s_to - s_from) / dur
-            specs.append(_Spec(ta, dur / pieces, a, b, phase, (n0, n1), k))
+            specs.append(_Spec(ta, dur / pieces, a, b, phase, (n0, n1), k, lim))
 
     if k == 0:
         a, b = P[-1], P[0]
@@ -364,7 +471,8 @@ def _periodic_state(fs: Footsteps, k: int, W: float, vb: float) -> np.ndarray:
 
 
 def _solve_block(fs: Footsteps, windows: list[int], A: float, W: float, vb: float, *,
-                 start: np.ndarray | None, end: np.ndarray | None, end_tangential: bool = False) -> list[Segment]:
+                 start: np.ndarray | None, end: np.ndarray | None, end_tangential: bool = False,
+                 sole: tuple[float, float] | None = None, feasible: list[bool] | None = None) -> list[Segment]:
     """Solve consecutive windows as one least-squares problem.
 
     ``start``/``end``: the (u, u̇, y, ẏ) state at the block's ends, or None for
@@ -373,15 +481,18 @@ def _solve_block(fs: Footsteps, windows: list[int], A: float, W: float, vb: floa
     """
     specs: list[_Spec] = []
     for k in windows:
-        specs.extend(_window_specs(fs, k))
+        specs.extend(_window_specs(fs, k, sole))
     chain = _Chain(specs, A, fs.tread)
-    chain.build_common(fs.step_period)
+    chain.build_common(fs.step_period, fs.step_length)
+    if sole is not None:
+        chain.add_limits()
     r, o = chain.state(0, 0.0)
     if start is None:
         mid = 0.5 * (np.array(specs[0].a) + np.array(specs[0].b))
         chain.eq(r, o, np.array([mid[0], 0.0, mid[1], 0.0]))
         z, p = chain.zmp(0, 0.0)
         chain.eq(z, p, mid)
+        chain.eq(chain.sdot_row(0, 0.0), np.zeros(1), np.zeros(1))        # the ZMP starts still too
     else:
         chain.eq(r, o, start)
         chain.eq(chain.s_row(0, 0.0), np.zeros(1), np.zeros(1))   # steady walking: the ZMP passes the sole centre
@@ -392,6 +503,7 @@ def _solve_block(fs: Footsteps, windows: list[int], A: float, W: float, vb: floa
         chain.eq(r, o, np.array([mid[0], 0.0, mid[1], 0.0]))
         z, p = chain.zmp(last, specs[last].T)
         chain.eq(z, p, mid)
+        chain.eq(chain.sdot_row(last, specs[last].T), np.zeros(1), np.zeros(1))   # and ends still
     else:
         if end_tangential:
             # The normal component follows from the entry state (note A1's lemma); only the
@@ -413,7 +525,9 @@ def _solve_block(fs: Footsteps, windows: list[int], A: float, W: float, vb: floa
         chain.ob(r[[0, 2, 3]] * np.array([[fs.tread], [1.0], [math.sqrt(A)]]),
                  o[[0, 2, 3]] * np.array([fs.tread, 1.0, math.sqrt(A)]),
                  target[[0, 2, 3]] * np.array([fs.tread, 1.0, math.sqrt(A)]), W_SWAY * T)
-    z = chain.solve()
+    z, ok = chain.solve()
+    if feasible is not None:
+        feasible.append(ok)
     return [Segment(sp.t0, sp.T, np.array(sp.a, float), np.array(sp.b, float), z[7 * j:7 * j + 7].copy(), A,
                     sp.phase, sp.window) for j, sp in enumerate(specs)]
 
@@ -430,10 +544,14 @@ def _shifted(seg: Segment, du: float, mirror: bool, dt0: float, window: int) -> 
     return Segment(seg.t0 + dt0, seg.duration, a, b, c, seg.A, seg.phase, window)
 
 
-def sway_segments(fs: Footsteps, com_height: float, sway_width: float) -> tuple[list[Segment], float]:
-    """All segments of the walk in straight coordinates (u in steps) and the periodic speed V_b/S.
+def sway_segments(fs: Footsteps, com_height: float, sway_width: float, *,
+                  sole: tuple[float, float] | None = None) -> tuple[list[Segment], float, bool]:
+    """All segments of the walk in straight coordinates (u in steps), the periodic speed V_b/S,
+    and whether the ZMP could be kept inside the soles.
 
-    ``com_height`` [m] z_g; ``sway_width`` [m] peak-to-peak COG sway W.
+    ``com_height`` [m] z_g; ``sway_width`` [m] peak-to-peak COG sway W;
+    ``sole`` (length, width) [m] to keep the ZMP in the support polygon
+    (None: equality conditions only).
     """
     if com_height <= 0:
         raise ParamError(f"com_height={com_height:g}: expected a positive height in metres")
@@ -443,19 +561,22 @@ def sway_segments(fs: Footsteps, com_height: float, sway_width: float) -> tuple[
     W = float(sway_width)
     vb = periodic_speed(A, fs.step_period, fs.tread, W)
     n = fs.n_steps
+    ok: list[bool] = []
+    kw = dict(sole=sole, feasible=ok)
     if n < START_WINDOWS + STOP_WINDOWS - 1:
-        return _solve_block(fs, list(range(0, n + 1)), A, W, vb, start=None, end=None), vb
+        return _solve_block(fs, list(range(0, n + 1)), A, W, vb, start=None, end=None, **kw), vb, all(ok)
     a, b = START_WINDOWS, n + 1 - STOP_WINDOWS        # periodic states at mid-SS of steps a … b
-    segments = _solve_block(fs, list(range(0, a)), A, W, vb, start=None, end=_periodic_state(fs, a, W, vb))
+    segments = _solve_block(fs, list(range(0, a)), A, W, vb, start=None, end=_periodic_state(fs, a, W, vb), **kw)
     if b > a:
         canon = _solve_block(fs, [a], A, W, vb, start=_periodic_state(fs, a, W, vb),
-                             end=_periodic_state(fs, a + 1, W, vb), end_tangential=True)
+                             end=_periodic_state(fs, a + 1, W, vb), end_tangential=True, **kw)
         for k in range(a, b):
             dt0 = (k - a) * fs.step_period
             for seg in canon:
                 segments.append(_shifted(seg, float(k - a), (k - a) % 2 == 1, dt0, k))
-    segments += _solve_block(fs, list(range(b, n + 1)), A, W, vb, start=_periodic_state(fs, b, W, vb), end=None)
-    return segments, vb
+    segments += _solve_block(fs, list(range(b, n + 1)), A, W, vb, start=_periodic_state(fs, b, W, vb), end=None,
+                             **kw)
+    return segments, vb, all(ok)
 
 
 def sample_segments(segments: list[Segment], t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -484,14 +605,17 @@ def sample_segments(segments: list[Segment], t: np.ndarray) -> tuple[np.ndarray,
     return pos, vel, acc, zmp
 
 
-def sway_compensation(fs: Footsteps, *, com_height: float, sway_width: float) -> SwayTrajectory:
+def sway_compensation(fs: Footsteps, *, com_height: float, sway_width: float,
+                      sole: tuple[float, float] | None = None) -> SwayTrajectory:
     """The sway compensation trajectory of the walk ``fs`` (Eqs. 1–6), sampled on ``fs.t``.
 
     ``com_height`` [m] the constant COG height z_g; ``sway_width`` [m] the
-    peak-to-peak lateral COG sway.  Returns the COG (world, (N,3)) and the ZMP
-    (world, (N,2)) with the straight-coordinate samples and the segments.
+    peak-to-peak lateral COG sway; ``sole`` (length, width) [m] keeps the
+    ZMP inside the support polygon where the dynamics allow.  Returns the COG
+    (world, (N,3)) and the ZMP (world, (N,2)) with the straight-coordinate
+    samples and the segments.
     """
-    segments, vb = sway_segments(fs, com_height, sway_width)
+    segments, vb, inside = sway_segments(fs, com_height, sway_width, sole=sole)
     pos, vel, acc, zmp = sample_segments(segments, fs.t)
     cog_xy, heading = fs.path.to_world(pos[:, 0], pos[:, 1])
     zmp_xy, _ = fs.path.to_world(zmp[:, 0], zmp[:, 1])
@@ -500,4 +624,40 @@ def sway_compensation(fs: Footsteps, *, com_height: float, sway_width: float) ->
         t=fs.t, segments=segments, A=com_height / GRAVITY, com_height=float(com_height),
         step_length=fs.step_length, sway_width=float(sway_width), cog_uy=pos, cog_uy_vel=vel,
         cog_uy_acc=acc, zmp_uy=zmp, cog=cog, zmp=zmp_xy, heading=heading, periodic_speed=vb,
+        zmp_in_soles=inside,
     )
+
+
+def natural_sway_width(*, com_height: float, step_period: float, double_support_ratio: float, tread: float) -> float:
+    """The sway width [m] for which steady walking keeps the ZMP nearest the sole centres in single support.
+
+    The steady window's solution is affine in the sway width W, so the
+    single-support ZMP offsets (sampled at the Gauss points) are
+    ``d(W) = d0 + W d1``; the least-squares W is returned (clipped to
+    [0, tread]).  ``com_height`` [m], ``step_period`` [s], ``tread`` [m].
+    """
+    from .footsteps import plan_footsteps
+
+    A = com_height / GRAVITY
+    t_ss = (1.0 - double_support_ratio) * step_period
+    fs = plan_footsteps(n_steps=START_WINDOWS + STOP_WINDOWS + 1, step_length=1.0, step_period=step_period,
+                        double_support_ratio=double_support_ratio, tread=tread, dt=t_ss / 8)
+    k = START_WINDOWS
+
+    def offsets(W: float) -> np.ndarray:
+        vb = periodic_speed(A, step_period, tread, W)
+        segs = _solve_block(fs, [k], A, W, vb, start=_periodic_state(fs, k, W, vb),
+                            end=_periodic_state(fs, k + 1, W, vb), end_tangential=True)
+        out = []
+        for s in segs:
+            if s.phase != "single":
+                continue
+            taus = 0.5 * s.duration * (_GAUSS_X + 1.0)
+            centre = 0.0 if s.t0 + 1e-12 < 0.5 * (segs[0].t0 + segs[-1].t0 + segs[-1].duration) else 1.0
+            out.append(s.s(taus) - centre)
+        return np.concatenate(out)
+
+    d0 = offsets(0.0)
+    d1 = (offsets(tread) - d0) / tread
+    W = -float(d0 @ d1) / float(d1 @ d1)
+    return float(np.clip(W, 0.0, tread))

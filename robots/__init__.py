@@ -1,8 +1,22 @@
 """Robot models, kinematics, inverse kinematics, multi-body ZMP and inverse dynamics."""
+from .differences import first_derivative, second_derivative
+from .dynamics import InverseDynamics, energy, inverse_dynamics, joint_velocities
 from .errors import KinematicsError, RobotError, UnknownRobotError
+from .ik import LegGeometry, LegIK, com_ik, leg_geometry, leg_ik, whole_body_ik
+from .indices import (
+    knee_angle_deg, knee_stretch_index, knee_stretch_index_signed, knee_torque_index, knee_torque_index_signed,
+)
+from .kinematics import body_coms, body_poses, center_of_mass, frame_poses, kinematic_tree
 from .model import SHIPPED_ROBOTS, Leg, Robot, Servo, list_robots, load_robot, robot_folder
+from .rotations import base_pose, matrix_to_quat, quat_to_matrix, yaw_matrix
+from .zmp import LinkMotion, link_motion, multibody_zmp, zmp_and_com, zmp_from_com, zmp_of_links
 
 __all__ = [
-    "KinematicsError", "Leg", "Robot", "RobotError", "SHIPPED_ROBOTS", "Servo", "UnknownRobotError",
-    "list_robots", "load_robot", "robot_folder",
+    "InverseDynamics", "KinematicsError", "Leg", "LegGeometry", "LegIK", "LinkMotion", "Robot", "RobotError",
+    "SHIPPED_ROBOTS", "Servo", "UnknownRobotError",
+    "base_pose", "body_coms", "body_poses", "center_of_mass", "com_ik", "energy", "first_derivative", "frame_poses",
+    "inverse_dynamics", "joint_velocities", "kinematic_tree", "knee_angle_deg", "knee_stretch_index",
+    "knee_stretch_index_signed", "knee_torque_index", "knee_torque_index_signed", "leg_geometry", "leg_ik",
+    "link_motion", "list_robots", "load_robot", "matrix_to_quat", "multibody_zmp", "quat_to_matrix", "robot_folder",
+    "second_derivative", "whole_body_ik", "yaw_matrix", "zmp_and_com", "zmp_from_com", "zmp_of_links",
 ]

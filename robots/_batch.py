@@ -7,6 +7,8 @@ The public functions convert to and from the ``(N, ...)`` layout.
 """
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 
 
@@ -52,6 +54,19 @@ def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-2)
 
 
+def cross_into(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> np.ndarray:
+    """Cross products of ``(..., 3, N)`` stacks written into ``out`` (which must not alias a or b)."""
+    a0, a1, a2 = a[..., 0, :], a[..., 1, :], a[..., 2, :]
+    b0, b1, b2 = b[..., 0, :], b[..., 1, :], b[..., 2, :]
+    np.multiply(a1, b2, out=out[..., 0, :])
+    out[..., 0, :] -= a2 * b1
+    np.multiply(a2, b0, out=out[..., 1, :])
+    out[..., 1, :] -= a0 * b2
+    np.multiply(a0, b1, out=out[..., 2, :])
+    out[..., 2, :] -= a1 * b0
+    return out
+
+
 def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Dot products of ``(..., 3, N)`` stacks -> ``(..., N)``."""
     return a[..., 0, :] * b[..., 0, :] + a[..., 1, :] * b[..., 1, :] + a[..., 2, :] * b[..., 2, :]
@@ -76,3 +91,28 @@ def frames_last(x: np.ndarray) -> np.ndarray:
 def frames_first(x: np.ndarray) -> np.ndarray:
     """``(..., N)`` -> ``(N, ...)`` (a view)."""
     return np.moveaxis(x, -1, 0)
+
+
+_LOCAL = threading.local()
+_WORKSPACES_MAX = 4
+
+
+def workspace(key: tuple, shapes: dict[str, tuple[int, ...]]) -> dict[str, np.ndarray]:
+    """Reusable scratch arrays (uninitialised) for one thread, keyed by ``key`` and the shapes.
+
+    Hot loops call the same computation on arrays of the same size many
+    times; reusing the large intermediate arrays avoids allocating and
+    page-faulting megabytes on every call.  Only for arrays that never leave
+    the function using them.
+    """
+    cache = getattr(_LOCAL, "cache", None)
+    if cache is None:
+        cache = _LOCAL.cache = {}
+    full = (key, tuple(sorted(shapes.items())))
+    ws = cache.pop(full, None)
+    if ws is None:
+        ws = {name: np.empty(shape) for name, shape in shapes.items()}
+        while len(cache) >= _WORKSPACES_MAX:
+            cache.pop(next(iter(cache)))
+    cache[full] = ws
+    return ws

@@ -21,33 +21,49 @@ import numpy as np
 from .errors import KinematicsError
 
 
-def _step(dt: float) -> float:
-    if not (isinstance(dt, (int, float, np.floating)) and np.isfinite(dt) and dt > 0):
+def check_step(dt: float) -> float:
+    """``dt`` as a float; a KinematicsError unless it is a positive, finite number of seconds."""
+    if isinstance(dt, bool) or not (isinstance(dt, (int, float, np.integer, np.floating)) and np.isfinite(dt) and dt > 0):
         raise KinematicsError(f"dt must be a positive number of seconds, got {dt!r}")
     return float(dt)
 
 
+def _along(a: np.ndarray, axis: int, sl: slice | int) -> tuple:
+    idx = [slice(None)] * a.ndim
+    idx[axis] = sl
+    return tuple(idx)
+
+
 def first_derivative(x: np.ndarray, dt: float, axis: int = 0) -> np.ndarray:
     """d/dt of samples ``x`` along ``axis`` [units of x per second]."""
-    h = _step(dt)
-    a = np.moveaxis(np.asarray(x, dtype=float), axis, 0)
+    h = check_step(dt)
+    a = np.asarray(x, dtype=float)
     out = np.zeros_like(a)
-    n = a.shape[0]
+    n = a.shape[axis]
     if n >= 2:
-        out[1:-1] = (a[2:] - a[:-2]) * (0.5 / h)
-        out[0] = (a[1] - a[0]) / h
-        out[-1] = (a[-1] - a[-2]) / h
-    return np.moveaxis(out, 0, axis)
+        np.subtract(a[_along(a, axis, slice(2, None))], a[_along(a, axis, slice(None, -2))],
+                    out=out[_along(a, axis, slice(1, -1))])
+        out[_along(a, axis, slice(1, -1))] *= 0.5 / h
+        out[_along(a, axis, 0)] = (a[_along(a, axis, 1)] - a[_along(a, axis, 0)]) / h
+        out[_along(a, axis, -1)] = (a[_along(a, axis, -1)] - a[_along(a, axis, -2)]) / h
+    return out
 
 
-def second_derivative(x: np.ndarray, dt: float, axis: int = 0) -> np.ndarray:
-    """d²/dt² of samples ``x`` along ``axis`` [units of x per second squared]."""
-    h = _step(dt)
-    a = np.moveaxis(np.asarray(x, dtype=float), axis, 0)
-    out = np.zeros_like(a)
-    n = a.shape[0]
+def second_derivative(x: np.ndarray, dt: float, axis: int = 0, out: np.ndarray | None = None) -> np.ndarray:
+    """d²/dt² of samples ``x`` along ``axis`` [units of x per second squared] (into ``out`` when given)."""
+    h = check_step(dt)
+    a = np.asarray(x, dtype=float)
+    if out is None:
+        out = np.zeros_like(a)
+    else:
+        out[...] = 0.0
+    n = a.shape[axis]
     if n >= 3:
-        out[1:-1] = (a[2:] - 2.0 * a[1:-1] + a[:-2]) * (1.0 / (h * h))
-        out[0] = out[1]
-        out[-1] = out[-2]
-    return np.moveaxis(out, 0, axis)
+        mid = out[_along(a, axis, slice(1, -1))]
+        np.subtract(a[_along(a, axis, slice(2, None))], a[_along(a, axis, slice(1, -1))], out=mid)
+        mid -= a[_along(a, axis, slice(1, -1))]
+        mid += a[_along(a, axis, slice(None, -2))]
+        mid *= 1.0 / (h * h)
+        out[_along(a, axis, 0)] = out[_along(a, axis, 1)]
+        out[_along(a, axis, -1)] = out[_along(a, axis, -2)]
+    return out

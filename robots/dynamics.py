@@ -33,7 +33,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 import pinocchio as pin
 
-from .differences import first_derivative, second_derivative
+from .differences import check_step, first_derivative, second_derivative
 from .errors import KinematicsError
 from .kinematics import check_inputs, kinematic_tree, quat_matrix_last
 from .rotations import base_to_pinocchio
@@ -71,8 +71,7 @@ def energy(tau: np.ndarray, qdot: np.ndarray, dt: float) -> float:
     w = np.asarray(qdot, dtype=float)
     if t.shape != w.shape or t.ndim != 2:
         raise KinematicsError(f"tau and qdot must have the same (N, J) shape, got {t.shape} and {w.shape}")
-    if not (np.isfinite(dt) and dt > 0):
-        raise KinematicsError(f"dt must be a positive number of seconds, got {dt!r}")
+    dt = check_step(dt)
     power = np.abs(t * w)
     if power.shape[0] < 2:
         return 0.0

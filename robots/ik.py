@@ -96,6 +96,12 @@ class LegGeometry:
     knee_straight: float
     flexion_sign: float
     analytic: bool
+    axis_codes: tuple[tuple[int, float], ...] = ()
+    hip_probe: np.ndarray | None = None
+    knee_axial: float = 0.0
+    sole_flat: bool = False
+    hip_pair: tuple | None = None
+    ankle_pair: tuple | None = None
 
 
 # ============================================================================ geometry
@@ -208,7 +214,10 @@ def _build_geometry(tree: KinematicTree, side: str, leg) -> LegGeometry:
         sole_frame_id=int(leg.frame_id), chain_ids=tree.closure([sole_parent]), knee_index=ki, axes=axes,
         points=points, sole_R0=sole_R0, sole_p0=sole_p0, hip=hip, ankle=ankle, thigh=thigh, shank=shank,
         length=length, reach_min=reach_min, reach_max=reach_max, knee_straight=straight, flexion_sign=flex,
-        analytic=bool(analytic),
+        analytic=bool(analytic), axis_codes=tuple(_axis_code(a) for a in axes),
+        hip_probe=_perpendicular(axes[2]) if n >= 3 else None, knee_axial=axial,
+        sole_flat=bool(np.array_equal(sole_R0, np.eye(3))),
+        hip_pair=_pair(axes[0], axes[1]), ankle_pair=_pair(axes[n - 2], axes[n - 1]),
     )
     if geo.analytic and not _analytic_self_check(geo):
         geo = LegGeometry(**{**geo.__dict__, "analytic": False})
@@ -248,9 +257,28 @@ def _rot_const(w: np.ndarray, angle: float, x: np.ndarray) -> np.ndarray:
     return x * c + np.cross(w, x) * s + w * (w @ x) * (1 - c)
 
 
-def _rot(w: np.ndarray, angle: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """Rotate vectors ``x (..., 3, N)`` about constant unit axis ``w (3,)`` by ``angle (N,)``."""
-    c, s = np.cos(angle), np.sin(angle)
+def _axis_code(w: np.ndarray) -> tuple[int, float]:
+    """(k, sign) when ``w`` is ±e_k, else (-1, 0)."""
+    k = int(np.argmax(np.abs(w)))
+    if abs(abs(w[k]) - 1.0) < 1e-15 and np.count_nonzero(w) == 1:
+        return k, float(np.sign(w[k]))
+    return -1, 0.0
+
+
+def _rot(w: np.ndarray, code: tuple[int, float], c: np.ndarray, s: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Rotate vectors ``x (..., 3, N)`` about the constant unit axis ``w`` by the angle with cosine ``c`` and sine ``s``."""
+    k, sg = code
+    if k >= 0:
+        s = s if sg > 0 else -s
+        k1, k2 = (k + 1) % 3, (k + 2) % 3
+        out = np.empty(np.broadcast_shapes(x.shape, c.shape))
+        xk1, xk2 = x[..., k1, :], x[..., k2, :]
+        out[..., k, :] = x[..., k, :]
+        np.multiply(xk1, c, out=out[..., k1, :])
+        out[..., k1, :] -= xk2 * s
+        np.multiply(xk1, s, out=out[..., k2, :])
+        out[..., k2, :] += xk2 * c
+        return out
     wc = w[:, None]
     wx = np.stack([w[1] * x[..., 2, :] - w[2] * x[..., 1, :],
                    w[2] * x[..., 0, :] - w[0] * x[..., 2, :],
@@ -259,8 +287,14 @@ def _rot(w: np.ndarray, angle: np.ndarray, x: np.ndarray) -> np.ndarray:
     return x * c + wx * s + wc * (wdx * (1 - c))[..., None, :]
 
 
-def _sp1(w: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+def _sp1(w: np.ndarray, code: tuple[int, float], u: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Paden–Kahan subproblem 1: the angle about ``w`` that turns ``u`` towards ``v`` (both ``(3, N)``)."""
+    k, sg = code
+    if k >= 0:
+        k1, k2 = (k + 1) % 3, (k + 2) % 3
+        num = u[k1] * v[k2] - u[k2] * v[k1]
+        den = u[k1] * v[k1] + u[k2] * v[k2]
+        return np.arctan2(num if sg > 0 else -num, den)
     wu = w @ u
     wv = w @ v
     num = w[0] * (u[1] * v[2] - u[2] * v[1]) + w[1] * (u[2] * v[0] - u[0] * v[2]) + w[2] * (u[0] * v[1] - u[1] * v[0])
@@ -268,15 +302,24 @@ def _sp1(w: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
     return np.arctan2(num, den)
 
 
-def _sp2(w1: np.ndarray, w2: np.ndarray, u: np.ndarray, v: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+def _pair(w1: np.ndarray, w2: np.ndarray) -> tuple[float, np.ndarray, float]:
+    """Constants of subproblem 2 for the axis pair (w1, w2): w1·w2, w1×w2, |w1×w2|²."""
+    w12 = np.cross(w1, w2)
+    return float(w1 @ w2), w12, float(w12 @ w12)
+
+
+def _sp2(w1: np.ndarray, c1: tuple[int, float], w2: np.ndarray, c2: tuple[int, float],
+         u: np.ndarray, v: np.ndarray, pair: tuple[float, np.ndarray, float] | None = None,
+         ) -> list[tuple[np.ndarray, np.ndarray]]:
     """Paden–Kahan subproblem 2 for unit vectors: ``Rot(w1, t1) Rot(w2, t2) u = v``; both branches.
 
     When no exact solution exists (the vectors cannot be matched), the
-    branches coincide at the nearest one.
+    branches coincide at the nearest one.  ``pair`` = :func:`_pair` (w1, w2).
     """
-    c = float(w1 @ w2)
-    w12 = np.cross(w1, w2)
-    n2 = float(w12 @ w12)
+    (k1, s1), (k2, s2) = c1, c2
+    if k1 >= 0 and k2 >= 0 and k1 != k2:
+        return _sp2_orthogonal(k1, s1, k2, s2, c1, c2, w1, w2, u, v)
+    c, w12, n2 = _pair(w1, w2) if pair is None else pair
     w2u = w2 @ u
     w1v = w1 @ v
     den = c * c - 1.0
@@ -288,7 +331,24 @@ def _sp2(w1: np.ndarray, w2: np.ndarray, u: np.ndarray, v: np.ndarray) -> list[t
     out = []
     for sgn in (1.0, -1.0):
         z = base + w12[:, None] * (sgn * gamma)
-        out.append((_sp1(w1, z, v), _sp1(w2, u, z)))
+        out.append((_sp1(w1, c1, z, v), _sp1(w2, c2, u, z)))
+    return out
+
+
+def _sp2_orthogonal(k1: int, s1: float, k2: int, s2: float, c1, c2, w1, w2, u, v) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Subproblem 2 for two different coordinate axes ±e_k1, ±e_k2 (w1·w2 = 0, |w1×w2| = 1)."""
+    alpha = v[k1] if s1 > 0 else -v[k1]          # w1·v
+    beta = u[k2] if s2 > 0 else -u[k2]           # w2·u
+    k3 = 3 - k1 - k2
+    e3 = s1 * s2 * (1.0 if (k2 - k1) % 3 == 1 else -1.0)   # (w1×w2)[k3]
+    gamma = np.sqrt(np.maximum(bt.dot(u, u) - alpha * alpha - beta * beta, 0.0))
+    out = []
+    for sgn in (1.0, -1.0):
+        z = np.empty_like(u)
+        z[k1] = alpha * s1
+        z[k2] = beta * s2
+        np.multiply(gamma, sgn * e3, out=z[k3])
+        out.append((_sp1(w1, c1, z, v), _sp1(w2, c2, u, z)))
     return out
 
 
@@ -303,62 +363,106 @@ def _perpendicular(w: np.ndarray) -> np.ndarray:
 
 
 def _solve_analytic(geo: LegGeometry, R_t: np.ndarray, p_t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Analytic leg IK for sole targets in the root frame (``(3, 3, N)``, ``(3, N)``) -> ``q (6, N)``, shortfall."""
+    """Analytic leg IK for sole targets in the root frame (``(3, 3, N)``, ``(3, N)``) -> ``q (6, N)``, shortfall.
+
+    Every angle comes from ``arctan2`` (already in (-pi, pi]) except the knee,
+    which is ``knee_straight + flexion_sign * (pi - beta)``.
+    """
     w, r = geo.axes, geo.points
+    cd = geo.axis_codes
     H, A = geo.hip, geo.ankle
+    n = p_t.shape[1]
     # g = M_target * M_sole(0)^-1 = e^{ξ1 q1} ... e^{ξ6 q6}
-    R_g = bt.mconst(R_t, geo.sole_R0.T)
-    p_g = p_t - bt.mv(R_g, np.broadcast_to(geo.sole_p0[:, None], p_t.shape))
+    R_g = R_t if geo.sole_flat else bt.mconst(R_t, geo.sole_R0.T)
+    p_g = p_t - np.einsum("ikn,k->in", R_g, geo.sole_p0)
     # knee (subproblem 3): |e^{ξ4 q4} A - H| = |g A - H|
     w4, r4 = w[3], r[3]
-    gA = bt.mv(R_g, np.broadcast_to(A[:, None], p_t.shape)) + p_g
-    delta = bt.norm(gA - H[:, None])
-    u, v = A - r4, H - r4
-    axial = float(w4 @ (u - v))
-    up, vp = u - w4 * (w4 @ u), v - w4 * (w4 @ v)
-    lu, lv = float(np.linalg.norm(up)), float(np.linalg.norm(vp))
-    cos_b = (lu * lu + lv * lv - (delta * delta - axial * axial)) / (2.0 * lu * lv)
-    beta = np.arccos(np.clip(cos_b, -1.0, 1.0))
+    d = np.einsum("ikn,k->in", R_g, A) + p_g - H[:, None]
+    delta2 = bt.dot(d, d)
+    lu, lv, axial = geo.shank, geo.thigh, geo.knee_axial
+    cos_b = (lu * lu + lv * lv + axial * axial - delta2) * (1.0 / (2.0 * lu * lv))
+    np.clip(cos_b, -1.0, 1.0, out=cos_b)
+    beta = np.arccos(cos_b)
     q4 = geo.knee_straight + geo.flexion_sign * (np.pi - beta)
+    delta = np.sqrt(delta2)
     shortfall = np.maximum(np.maximum(delta - geo.reach_max, geo.reach_min - delta), 0.0)
     # ankle pair (subproblem 2): e^{ξ5 q5} e^{ξ6 q6} (g^-1 H) = e^{-ξ4 q4} H, about the ankle centre
-    ph = bt.mtv(R_g, H[:, None] - p_g)
-    qh = _rot(w4, -q4, np.broadcast_to((H - r4)[:, None], p_t.shape)) + r4[:, None]
-    uu, vv = ph - A[:, None], qh - A[:, None]
-    uu = uu / np.maximum(bt.norm(uu), 1e-300)
-    vv = vv / np.maximum(bt.norm(vv), 1e-300)
-    (a5, a6), (b5, b6) = _sp2(w[4], w[5], uu, vv)
-    pick = _wrap(a5) ** 2 + _wrap(a6) ** 2 <= _wrap(b5) ** 2 + _wrap(b6) ** 2
+    c4, s4 = np.cos(q4), -np.sin(q4)
+    uu = bt.mtv(R_g, H[:, None] - p_g) - A[:, None]
+    vv = _rot(w4, cd[3], c4, s4, np.broadcast_to((H - r4)[:, None], (3, n))) + (r4 - A)[:, None]
+    uu /= np.maximum(bt.norm(uu), 1e-300)
+    vv /= np.maximum(bt.norm(vv), 1e-300)
+    (a5, a6), (b5, b6) = _sp2(w[4], cd[4], w[5], cd[5], uu, vv, geo.ankle_pair)
+    pick = a5 * a5 + a6 * a6 <= b5 * b5 + b6 * b6
     q5, q6 = np.where(pick, a5, b5), np.where(pick, a6, b6)
-    # hip triple: Rot1 Rot2 Rot3 = R_g Rot6^T Rot5^T Rot4^T
-    perp = _perpendicular(w[2])
-    probe = np.broadcast_to(np.stack([w[2], perp])[:, :, None], (2, 3, p_t.shape[1]))
-    x = _rot(w[5], -q6, _rot(w[4], -q5, _rot(w[3], -q4, probe)))
-    x = np.einsum("ijn,kjn->kin", R_g, x)  # R_G applied to (w3, perp)
+    # hip triple: Rot1 Rot2 Rot3 = R_G = R_g Rot6^T Rot5^T Rot4^T
+    probe = np.broadcast_to(np.stack([w[2], geo.hip_probe])[:, :, None], (2, 3, n))
+    x = _rot(w[3], cd[3], c4, s4, probe)
+    x = _rot(w[4], cd[4], np.cos(q5), -np.sin(q5), x)
+    x = _rot(w[5], cd[5], np.cos(q6), -np.sin(q6), x)
+    x = np.einsum("ijn,kjn->kin", R_g, x)  # R_G applied to (w3, probe)
     best = None
-    for q1, q2 in _sp2(w[0], w[1], np.broadcast_to(w[2][:, None], p_t.shape), x[0]):
-        m = _rot(w[1], -q2, _rot(w[0], -q1, x[1]))
-        q3 = _sp1(w[2], np.broadcast_to(perp[:, None], p_t.shape), m)
-        cost = _wrap(q1) ** 2 + _wrap(q2) ** 2 + _wrap(q3) ** 2
+    probe_n = np.broadcast_to(geo.hip_probe[:, None], (3, n))
+    for q1, q2 in _sp2(w[0], cd[0], w[1], cd[1], np.broadcast_to(w[2][:, None], (3, n)), x[0], geo.hip_pair):
+        m = _rot(w[0], cd[0], np.cos(q1), -np.sin(q1), x[1])
+        m = _rot(w[1], cd[1], np.cos(q2), -np.sin(q2), m)
+        q3 = _sp1(w[2], cd[2], probe_n, m)
+        cost = q1 * q1 + q2 * q2 + q3 * q3
         if best is None:
             best = (cost, q1, q2, q3)
         else:
             take = cost < best[0]
-            best = (np.where(take, cost, best[0]), np.where(take, q1, best[1]),
-                    np.where(take, q2, best[2]), np.where(take, q3, best[3]))
+            best = (None, np.where(take, q1, best[1]), np.where(take, q2, best[2]), np.where(take, q3, best[3]))
     _, q1, q2, q3 = best
-    q = np.stack([q1, q2, q3, q4, q5, q6])
-    q = _wrap(q)
-    q[3] = q4  # the knee keeps its straight value exactly (no wrapping round-off)
-    return q, shortfall
+    if geo.knee_straight != 0.0:
+        q4 = _wrap(q4)
+    return np.stack([q1, q2, q3, q4, q5, q6]), shortfall
 
 
 # ============================================================================ numeric solver
 
+def _orientation_error_last(R_t: np.ndarray, R_s: np.ndarray) -> np.ndarray:
+    """Rotation vectors ``(3, n)`` of ``R_t R_sᵀ`` (world axes) for stacks ``(3, 3, n)``."""
+    E = np.einsum("ikn,jkn->ijn", R_t, R_s)
+    vee = 0.5 * np.stack([E[2, 1] - E[1, 2], E[0, 2] - E[2, 0], E[1, 0] - E[0, 1]])
+    s = bt.norm(vee)
+    c = 0.5 * (E[0, 0] + E[1, 1] + E[2, 2] - 1.0)
+    angle = np.arctan2(s, c)
+    out = vee * np.where(s > 1e-12, angle / np.where(s > 1e-12, s, 1.0), 1.0)
+    far = c < -0.9                       # near a half turn the axis is better read from the quaternion
+    if np.any(far):
+        out[:, far] = rotation_log(np.moveaxis(E[:, :, far], -1, 0)).T
+    return out
+
+
+def _numeric_start(geo: LegGeometry, tree: KinematicTree, base_R: np.ndarray, base_p: np.ndarray, qT: np.ndarray,
+                   R_t: np.ndarray, p_t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Start for the numeric solver ``(n, N)``: the knee from the cosine rule (Eq. 20) on the hip–ankle
+    distance (at least 0.5 rad of bend), the other leg joints at zero; and that distance ``(N,)`` [m]."""
+    n = p_t.shape[1]
+    R, p = fk_last(tree, base_R, base_p, qT, tree.closure([geo.root_id]))
+    Rr, pr = R[geo.root_id], p[geo.root_id]
+    hip = np.einsum("ikn,k->in", Rr, geo.hip) + pr
+    ankle = p_t + np.einsum("ikn,k->in", R_t, geo.sole_R0.T @ (geo.ankle - geo.sole_p0))
+    delta2 = bt.dot(ankle - hip, ankle - hip)
+    lu, lv, ax = geo.shank, geo.thigh, geo.knee_axial
+    cos_b = np.clip((lu * lu + lv * lv + ax * ax - delta2) / (2 * lu * lv), -1.0, 1.0)
+    bend = np.clip(np.pi - np.arccos(cos_b), 0.5, 2.5)  # never start near the stretched singularity
+    q0 = np.zeros((len(geo.columns), n))
+    q0[geo.knee_index] = geo.knee_straight + geo.flexion_sign * bend
+    return q0, np.sqrt(delta2)
+
+
 def _solve_numeric(geo: LegGeometry, tree: KinematicTree, base_R: np.ndarray, base_p: np.ndarray,
                    qT: np.ndarray, R_t: np.ndarray, p_t: np.ndarray, q0: np.ndarray,
                    max_iter: int = 80) -> tuple[np.ndarray, np.ndarray]:
-    """Damped least squares on the world-frame sole Jacobian; ``q0 (n, N)`` start; returns ``q (n, N)``, shortfall."""
+    """Damped least squares on the world-frame sole Jacobian; ``q0 (n, N)`` start; returns ``q (n, N)``, shortfall.
+
+    Levenberg–Marquardt with the damping E + λ (E = half the squared weighted
+    error, Sugihara 2011), which converges quadratically near a solution and
+    stays stable at the stretched singularity.  Frames stop iterating once
+    their step falls below 1e-13 rad.
+    """
     n_frames = p_t.shape[1]
     cols = list(geo.columns)
     nj = len(cols)
@@ -369,40 +473,45 @@ def _solve_numeric(geo: LegGeometry, tree: KinematicTree, base_R: np.ndarray, ba
     fid = np.array([geo.sole_frame_id])
     active = np.arange(n_frames)
     err_p = np.zeros((3, n_frames))
+    eye = np.eye(nj)
+    sub = (base_R, base_p, qT.copy(), R_t, p_t)
     for _ in range(max_iter):
         if active.size == 0:
             break
-        qa = qT[:, active].copy()
-        qa[cols] = q[:, active]
-        R, p = fk_last(tree, base_R[:, :, active], base_p[:, active], qa, geo.chain_ids)
+        bR, bp, qa, Rt, pt = sub
+        qa[cols] = q if active.size == n_frames else q[:, active]
+        R, p = fk_last(tree, bR, bp, qa, geo.chain_ids)
         Rs, ps = frames_from_joints_last(tree, R, p, fid)
         Rs, ps = Rs[0], ps[0]
-        ep = p_t[:, active] - ps
-        Rerr = np.einsum("ikn,jkn->nij", R_t[:, :, active], Rs)
-        er = rotation_log(Rerr).T
+        ep = pt - ps
+        er = _orientation_error_last(Rt, Rs)
         err_p[:, active] = ep
         e = np.concatenate([ep, er * wgt])                           # (6, n)
-        jac = np.empty((6, nj, active.size))
+        jac = np.empty((active.size, 6, nj))
         for k, j in enumerate(geo.joint_ids):
             z = world_axes_last(tree, R, j)
             if tree.kinds[j] == "prismatic":
-                jac[:3, k] = z
-                jac[3:, k] = 0.0
+                jac[:, :3, k] = z.T
+                jac[:, 3:, k] = 0.0
             else:
-                jac[:3, k] = bt.cross(z, ps - p[j])
-                jac[3:, k] = z * wgt
-        J = np.moveaxis(jac, -1, 0)                                   # (n, 6, nj)
-        E = 0.5 * np.einsum("in,in->n", e, e)
-        Hm = np.einsum("nik,nil->nkl", J, J) + (E + lam)[:, None, None] * np.eye(nj)
-        g = np.einsum("nik,in->nk", J, e)
-        step = np.linalg.solve(Hm, g[..., None])[..., 0].T              # (nj, n)
-        new = q[:, active] + step
+                jac[:, :3, k] = bt.cross(z, ps - p[j]).T
+                jac[:, 3:, k] = z.T * wgt
+        E = 0.5 * bt.dot(e[:3], e[:3]) + 0.5 * bt.dot(e[3:], e[3:])
+        Hm = np.matmul(jac.transpose(0, 2, 1), jac)
+        Hm += (E + lam)[:, None, None] * eye
+        g = np.matmul(jac.transpose(0, 2, 1), e.T[:, :, None])
+        step = np.linalg.solve(Hm, g)[..., 0].T                         # (nj, n)
+        old = q[:, active]
+        new = old + step
         flex = geo.flexion_sign * (new[ki] - geo.knee_straight)
         new[ki] = np.where(flex < 0, geo.knee_straight, new[ki])
-        moved = np.abs(new - q[:, active]).max(axis=0)
+        moved = np.abs(new - old).max(axis=0)
         q[:, active] = new
         done = (moved < 1e-13) | (np.sqrt(2 * E) < 1e-14 * wgt)
-        active = active[~done]
+        if np.any(done):
+            keep = ~done
+            active = active[keep]
+            sub = (bR[:, :, keep], bp[:, keep], qa[:, keep], Rt[:, :, keep], pt[:, keep])
     if active.size:  # final residual of the frames still moving
         qa = qT[:, active].copy()
         qa[cols] = q[:, active]
@@ -462,12 +571,20 @@ def _leg_ik_last(robot: Any, geo: LegGeometry, tree: KinematicTree, base_R: np.n
         R_loc = bt.mtm(Rr, R_t)
         p_loc = bt.mtv(Rr, p_t - pr)
         return _solve_analytic(geo, R_loc, p_loc)
-    if q_init is None:
-        q0 = np.zeros((len(geo.columns), p_t.shape[1]))
-        q0[geo.knee_index] = geo.knee_straight + geo.flexion_sign * 0.5
-    else:
-        q0 = q_init
-    return _solve_numeric(geo, tree, base_R, base_p, qT, R_t, p_t, q0)
+    q0, delta = _numeric_start(geo, tree, base_R, base_p, qT, R_t, p_t)
+    q, short = _solve_numeric(geo, tree, base_R, base_p, qT, R_t, p_t, q0 if q_init is None else q_init)
+    # a frame left short although its hip-ankle distance is within reach may have stalled on the way:
+    # solve it again from a deeply bent knee and keep the better answer
+    retry = np.flatnonzero((short > 0) & (delta < geo.reach_max) & (delta > geo.reach_min))
+    if retry.size:
+        start = np.zeros((len(geo.columns), retry.size))
+        start[geo.knee_index] = geo.knee_straight + geo.flexion_sign * 1.5
+        q2, s2 = _solve_numeric(geo, tree, base_R[:, :, retry], base_p[:, retry], qT[:, retry],
+                                R_t[:, :, retry], p_t[:, retry], start)
+        better = s2 < short[retry] - 1e-12
+        q[:, retry[better]] = q2[:, better]
+        short[retry[better]] = s2[better]
+    return q, short
 
 
 def leg_ik(robot: Any, side: str, base: np.ndarray, sole_pos: np.ndarray, sole_rot: np.ndarray | None = None,
@@ -529,12 +646,15 @@ def _whole_body_last(robot: Any, tree: KinematicTree, base_R: np.ndarray, base_p
 
 
 def whole_body_ik(robot: Any, base: np.ndarray, feet: Mapping[str, np.ndarray], q_rest: np.ndarray | None = None,
-                  sole_rot: Mapping[str, np.ndarray] | None = None) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+                  sole_rot: Mapping[str, np.ndarray] | None = None, *,
+                  q_init: np.ndarray | None = None) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """Joint angles ``q (N, J)`` for a waist trajectory ``base (N, 7)`` and sole targets.
 
     ``feet[side] (N, 4)`` = sole-centre x y z [m] and yaw [rad]; the sole is
     flat with that yaw unless ``sole_rot[side] (N, 3, 3)`` is given.  Joints
     outside the legs in ``feet`` are held at ``q_rest (J,)`` (default zeros).
+    ``q_init (N, J)``, e.g. the previous solution of an iteration, starts the
+    numeric leg solver (legs without the analytic form only).
     Returns ``q`` and the shortfall ``(N,)`` [m] of each leg.
     """
     tree = kinematic_tree(robot)
@@ -542,7 +662,14 @@ def whole_body_ik(robot: Any, base: np.ndarray, feet: Mapping[str, np.ndarray], 
     rest = _rest(tree, q_rest)
     b, _ = check_inputs(tree, base, np.broadcast_to(rest, (n, rest.size)))
     targets = _feet_targets(robot, n, feet, sole_rot)
-    qT, short = _whole_body_last(robot, tree, quat_matrix_last(b[:, 3:7]), np.ascontiguousarray(b[:, :3].T), rest, targets)
+    q0 = None
+    if q_init is not None:
+        q0 = np.asarray(q_init, dtype=float)
+        if q0.shape != (n, tree.nq_joints) or not np.all(np.isfinite(q0)):
+            raise KinematicsError(f"q_init must be finite with shape ({n}, {tree.nq_joints}), got {q0.shape}")
+        q0 = np.ascontiguousarray(q0.T)
+    qT, short = _whole_body_last(robot, tree, quat_matrix_last(b[:, 3:7]), np.ascontiguousarray(b[:, :3].T), rest,
+                                 targets, q0)
     return np.ascontiguousarray(qT.T), short
 
 
@@ -566,11 +693,12 @@ def com_ik(robot: Any, com: np.ndarray, feet: Mapping[str, np.ndarray], *, base_
     yaw of the feet) and moves; the legs follow by :func:`whole_body_ik`.
     Fixed-point iteration on the waist position,
 
-        base <- base + (com_target - com(base)) / s,
+        base <- base + B⁻¹ (com_target - com(base)),
 
-    where ``s`` is the per-frame, per-axis secant estimate of d com / d base
-    (s = 1 gives the plain iteration; the estimate is kept in [0.2, 2]),
-    until ``max |com - com_target| < tol`` [m] or ``max_iter`` rounds.  A
+    where ``B`` (3×3 per frame) estimates d com / d base: it starts as κ I,
+    κ the share of the mass that moves with the waist when the feet stay put
+    (B = I is the plain iteration), and is refined by Broyden updates, until
+    ``max |com - com_target| < tol`` [m] or ``max_iter`` rounds.  A
     target beyond reach gives the stretched-knee pose and the legs' shortfall.
     Returns ``base (N, 7)``, ``q (N, J)``, ``shortfall`` per leg.
     """
@@ -592,7 +720,11 @@ def com_ik(robot: Any, com: np.ndarray, feet: Mapping[str, np.ndarray], *, base_
     # start: the waist where it sits relative to the COM in the zero pose
     offset = _zero_pose_com_offset(tree, rest)
     bp = cT - bt.mv(base_R, np.broadcast_to(offset[:, None], cT.shape))
-    slope = np.ones_like(cT)
+    # B (n, 3, 3) estimates d com / d base per frame; it starts as the share of the mass that rides on the
+    # waist when the feet stay put (the legs' mass counted half) and is refined by Broyden updates
+    leg_mass = sum(tree.mass[b] for side in targets for b in tree.subtree(leg_geometry(robot, side).joint_ids[0]))
+    kappa = max(0.2, 1.0 - 0.5 * leg_mass / tree.total_mass)
+    B = np.broadcast_to(kappa * np.eye(3), (n, 3, 3)).copy()
     prev_b = prev_c = None
     q_prev = None
     qT, short = None, {}
@@ -605,13 +737,22 @@ def com_ik(robot: Any, com: np.ndarray, feet: Mapping[str, np.ndarray], *, base_
         if np.abs(err).max() < tol:
             break
         if prev_b is not None:
-            db = bp - prev_b
-            dc = c - prev_c
-            ok = np.abs(db) > 1e-12
-            est = np.where(ok, dc / np.where(ok, db, 1.0), slope)
-            slope = np.clip(est, 0.2, 2.0)
+            db = (bp - prev_b).T                                  # (n, 3)
+            dc = (c - prev_c).T
+            nn = np.einsum("ni,ni->n", db, db)
+            ok = nn > 1e-24
+            resid = dc - np.einsum("nij,nj->ni", B, db)
+            B[ok] += resid[ok, :, None] * db[ok, None, :] / nn[ok, None, None]
         prev_b, prev_c = bp, c
-        bp = bp + err / slope
+        try:
+            step = np.linalg.solve(B, err.T[:, :, None])[..., 0].T
+        except np.linalg.LinAlgError:
+            step = err / kappa
+        bad = ~np.all(np.isfinite(step), axis=0) | (np.abs(step).max(axis=0) > 5.0 * np.abs(err).max(axis=0) / 0.2)
+        if np.any(bad):  # a degenerate estimate: plain step for these frames, and start their estimate afresh
+            step[:, bad] = err[:, bad] / kappa
+            B[bad] = kappa * np.eye(3)
+        bp = bp + step
     base = np.empty((n, 7))
     base[:, :3] = bp.T
     base[:, 3:] = matrix_to_quat(rot)

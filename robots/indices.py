@@ -68,8 +68,11 @@ def _point_array(name: str, x: np.ndarray | None, n: int, width: int) -> np.ndar
 def knee_stretch_index_signed(robot: Any, side: str, base: np.ndarray, q: np.ndarray, zmp: np.ndarray,
                               com: np.ndarray | None = None, *, plane_z: float = 0.0) -> np.ndarray:
     """Signed KSI ``(N,)``: D1 / L, positive when the ground reaction flexes the ``side`` knee (Eq. 17)."""
-    n = np.asarray(base).shape[0] if np.ndim(base) == 2 else -1
+    b, _ = check_inputs(kinematic_tree(robot), base, q)
+    n = b.shape[0]
     z = _point_array("zmp", zmp, n, 2)
+    if z is None:
+        raise KinematicsError(f"zmp must be an ({n}, 2) array of floor points [m]")
     c = _point_array("com", com, n, 3)
     tree, R, p, kid = _knee_line(robot, side, base, q, c is None)
     if c is None:

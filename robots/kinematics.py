@@ -219,24 +219,29 @@ def quat_matrix_last(wxyz: np.ndarray) -> np.ndarray:
 
 def fk_last(tree: KinematicTree, base_R: np.ndarray, base_p: np.ndarray, qT: np.ndarray,
             ids: Sequence[int] | None = None, trig: tuple[np.ndarray, np.ndarray] | None = None,
-            ) -> tuple[np.ndarray, np.ndarray]:
+            out: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray]:
     """World poses of the joint frames, frames last: ``R (B, 3, 3, N)``, ``p (B, 3, N)``.
 
     ``base_R (3, 3, N)``, ``base_p (3, N)`` is the free-flyer transform,
     ``qT (J, N)`` the joint values.  Only the joints in ``ids`` (which must
     hold all their ancestors, see :meth:`KinematicTree.closure`) are
     computed; the others stay zero.  Body 0 (the universe) is the identity.
-    ``trig`` = (cos qT, sin qT) when the caller has them already.
+    ``trig`` = (cos qT, sin qT) when the caller has them already; ``out``
+    = arrays to fill (all joints are computed then).
     """
     n = base_p.shape[1]
     nb = tree.n_bodies
-    R = np.zeros((nb, 3, 3, n)) if ids is not None else np.empty((nb, 3, 3, n))
-    p = np.zeros((nb, 3, n)) if ids is not None else np.empty((nb, 3, n))
+    if out is not None:
+        R, p = out
+        ids = None
+    else:
+        R = np.zeros((nb, 3, 3, n)) if ids is not None else np.empty((nb, 3, 3, n))
+        p = np.zeros((nb, 3, n)) if ids is not None else np.empty((nb, 3, n))
     R[0] = 0.0
     p[0] = 0.0
     R[0, 0, 0] = R[0, 1, 1] = R[0, 2, 2] = 1.0
-    todo = range(1, nb) if ids is None else ids
-    for j in todo:
+    order = range(1, nb) if ids is None else ids
+    for j in order:
         if j == 0:
             continue
         if tree.kinds[j] == _FREE:
@@ -321,7 +326,8 @@ def _rotate_into_child(tree: KinematicTree, j: int, v: np.ndarray, trig: tuple[n
 
 def body_rates_last(tree: KinematicTree, base_R: np.ndarray, base_w: np.ndarray, base_wd: np.ndarray,
                     qT: np.ndarray, qdT: np.ndarray, qddT: np.ndarray,
-                    trig: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray]:
+                    trig: tuple[np.ndarray, np.ndarray] | None = None,
+                    out: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Angular velocity and acceleration ``(B, 3, N)`` of every body, in the body's own frame.
 
     ``base_w``, ``base_wd (3, N)``: the waist's, world axes [rad/s, rad/s²];
@@ -335,8 +341,7 @@ def body_rates_last(tree: KinematicTree, base_R: np.ndarray, base_w: np.ndarray,
         trig = (np.cos(qT), np.sin(qT))
     nb = tree.n_bodies
     n = base_w.shape[1]
-    w = np.empty((nb, 3, n))
-    wd = np.empty((nb, 3, n))
+    w, wd = out if out is not None else (np.empty((nb, 3, n)), np.empty((nb, 3, n)))
     w[0] = 0.0
     wd[0] = 0.0
     for j in range(1, nb):

@@ -1,4 +1,4 @@
-"""Batched rotation helpers: quaternions, rotation matrices, yaw, base poses.
+"""Batched rotations: quaternions, rotation matrices, yaw, base poses.
 
 Conventions used throughout the project:
 

@@ -34,7 +34,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from . import _batch as bt
-from .differences import first_derivative, second_derivative
+from .differences import check_step, first_derivative, second_derivative
 from .errors import KinematicsError
 from .kinematics import (
     KinematicTree, body_rates_last, check_inputs, coms_last, fk_last, kinematic_tree, quat_matrix_last,
@@ -69,11 +69,15 @@ def base_angular_rates_last(quat: np.ndarray, dt: float) -> tuple[np.ndarray, np
     normalised sequence.
     """
     q = quat_continuous(quat / np.linalg.norm(quat, axis=1, keepdims=True))
+    qT = np.ascontiguousarray(q.T)
+    w, v = qT[0], qT[1:]
     out = []
-    for d in (first_derivative(q, dt), second_derivative(q, dt)):
-        w, v = q[:, :1], q[:, 1:]
-        dw, dv = d[:, :1], d[:, 1:]
-        out.append(np.ascontiguousarray((2.0 * (w * dv - dw * v - np.cross(dv, v))).T))
+    for d in (first_derivative(qT, dt, axis=-1), second_derivative(qT, dt, axis=-1)):
+        dw, dv = d[0], d[1:]
+        res = w * dv - dw * v
+        res -= bt.cross(dv, v)
+        res *= 2.0
+        out.append(res)
     return out[0], out[1]
 
 
@@ -82,47 +86,50 @@ def _massive(tree: KinematicTree) -> np.ndarray:
 
 
 def link_terms_last(tree: KinematicTree, base: np.ndarray, q: np.ndarray, dt: float,
-                    per_link: bool = True) -> dict[str, np.ndarray]:
+                    per_link: bool = True, scratch: bool = False) -> dict[str, np.ndarray]:
     """ZMP terms with frames last.
 
     Returns the poses ``R``, ``p`` of all bodies, ``ids`` (the bodies with
     mass) and for them ``com``, ``com_acc`` ``(b, 3, N)``; with ``per_link``
     also each link's ``momentum_rate`` ``(b, 3, N)``, else only their sum
-    ``momentum_rate_sum`` ``(3, N)`` (world axes).
+    ``momentum_rate_sum`` ``(3, N)`` (world axes).  With ``scratch`` the big
+    arrays live in this thread's reusable workspace and are overwritten by
+    the next such call: use the result at once.
     """
     b, qq = check_inputs(tree, base, q)
+    dt = check_step(dt)
+    n = b.shape[0]
+    nb = tree.n_bodies
     base_R = quat_matrix_last(b[:, 3:7])
     base_p = np.ascontiguousarray(b[:, :3].T)
     qT = np.ascontiguousarray(qq.T)
     trig = (np.cos(qT), np.sin(qT))
-    R, p = fk_last(tree, base_R, base_p, qT, trig=trig)
     ids = _massive(tree)
-    if ids.size == tree.n_bodies - 1 and ids[0] == 1:
-        sel = slice(1, None)
+    nm = ids.size
+    if scratch:
+        ws = bt.workspace(("link_terms", id(tree), n), {
+            "R": (nb, 3, 3, n), "p": (nb, 3, n), "w": (nb, 3, n), "wd": (nb, 3, n),
+            "c": (nm, 3, n), "cdd": (nm, 3, n), "Iw": (nm, 3, n), "Lb": (nm, 3, n), "x": (nm, 3, n)})
     else:
-        sel = ids
+        ws = {k: np.empty(s) for k, s in (("c", (nm, 3, n)), ("cdd", (nm, 3, n)), ("Iw", (nm, 3, n)),
+                                           ("Lb", (nm, 3, n)), ("x", (nm, 3, n)))}
+    R, p = fk_last(tree, base_R, base_p, qT, trig=trig, out=(ws["R"], ws["p"]) if scratch else None)
+    sel = slice(1, None) if (nm == nb - 1 and ids[0] == 1) else ids
     Ri = R[sel]
-    c = p[sel] + np.einsum("bikn,bk->bin", Ri, tree.lever[ids])
-    cdd = np.empty_like(c)
-    n = c.shape[-1]
-    h2 = 1.0 / (float(dt) * float(dt))
-    if n >= 3:
-        np.subtract(c[..., 2:], c[..., 1:-1], out=cdd[..., 1:-1])
-        cdd[..., 1:-1] -= c[..., 1:-1]
-        cdd[..., 1:-1] += c[..., :-2]
-        cdd[..., 1:-1] *= h2
-        cdd[..., 0] = cdd[..., 1]
-        cdd[..., -1] = cdd[..., -2]
-    else:
-        cdd[...] = 0.0
+    c = ws["c"]
+    np.einsum("bikn,bk->bin", Ri, tree.lever[ids], out=c)
+    c += p[sel]
+    cdd = second_derivative(c, dt, axis=-1, out=ws["cdd"])
     bw, bwd = base_angular_rates_last(b[:, 3:7], dt)
     w, wd = body_rates_last(tree, base_R, bw, bwd, qT, first_derivative(qT, dt, axis=-1),
-                            second_derivative(qT, dt, axis=-1), trig)
+                            second_derivative(qT, dt, axis=-1), trig,
+                            out=(ws["w"], ws["wd"]) if scratch else None)
     wi, wdi = w[sel], wd[sel]
     inertia = tree.inertia[ids]
-    Iw = inertia @ wi
-    Lb = inertia @ wdi
-    Lb += bt.cross(wi, Iw)
+    Iw, Lb = ws["Iw"], ws["Lb"]
+    np.matmul(inertia, wi, out=Iw)
+    np.matmul(inertia, wdi, out=Lb)
+    Lb += bt.cross_into(wi, Iw, ws["x"])
     out = {"R": R, "p": p, "ids": ids, "com": c, "com_acc": cdd}
     if per_link:
         out["momentum_rate"] = np.einsum("bikn,bkn->bin", Ri, Lb)
@@ -155,9 +162,20 @@ def multibody_zmp(robot: Any, base: np.ndarray, q: np.ndarray, dt: float, *, pla
     module docstring); the floor is the plane z = ``plane_z`` [m].
     """
     tree = kinematic_tree(robot)
-    t = link_terms_last(tree, base, q, dt, per_link=False)
+    t = link_terms_last(tree, base, q, dt, per_link=False, scratch=True)
     zmp = plane_zmp_last(tree.mass[t["ids"]], t["com"], t["com_acc"], t["momentum_rate_sum"], tree.gravity, plane_z)
     return np.ascontiguousarray(zmp.T)
+
+
+def zmp_and_com(robot: Any, base: np.ndarray, q: np.ndarray, dt: float, *,
+                plane_z: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`multibody_zmp` ``(N, 2)`` and the centre of mass ``(N, 3)`` [m] from one pass of kinematics."""
+    tree = kinematic_tree(robot)
+    t = link_terms_last(tree, base, q, dt, per_link=False, scratch=True)
+    m = tree.mass[t["ids"]]
+    zmp = plane_zmp_last(m, t["com"], t["com_acc"], t["momentum_rate_sum"], tree.gravity, plane_z)
+    com = np.einsum("b,bin->ni", m, t["com"]) / tree.total_mass
+    return np.ascontiguousarray(zmp.T), com
 
 
 def link_motion(robot: Any, base: np.ndarray, q: np.ndarray, dt: float) -> LinkMotion:

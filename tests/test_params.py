@@ -49,7 +49,7 @@ def test_robot_default_is_clamped_and_snapped():
         stand_com_height = 0.1234567
 
     value = shared("com_height").default_for(FakeRobot())
-    assert math.isclose(value, 0.125, abs_tol=1e-12)
+    assert math.isclose(value, 0.123, abs_tol=1e-12)
 
 
 def test_parse_assignments():

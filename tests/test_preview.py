@@ -54,7 +54,7 @@ def _gains_from(P, A_t, b_t, r, n_preview):
 
 
 def _batch_optimum(ref, gains, extra):
-    """The open-loop minimiser of Kajita Eq. 7 from rest, over a long finite horizon (sparse KKT system)."""
+    """The open-loop minimiser of the cost (C3) from rest, over a long finite horizon (sparse KKT system)."""
     m = gains.model
     n = len(ref)
     T = n + extra
@@ -111,7 +111,7 @@ def test_riccati_solution_and_gains_match_independent_methods(dt, zc, r):
 
 
 def test_gain_properties():
-    """G_p(1) = −G_I (Kajita Eq. 10); the preview gains decay; type-1 servo: G_x[0] + Σ G_p → 0 for a long horizon."""
+    """G_p(1) = −G_I (C5); the preview gains decay; type-1 servo: G_x[0] + Σ G_p → 0 for a long horizon."""
     g = preview_gains(DT, ZC, horizon=4.0)
     assert g.G_p[0] == pytest.approx(-g.G_I)
     assert g.n_preview == 400
@@ -167,7 +167,7 @@ def test_outputs_obey_the_cart_table_model():
 
 
 def test_exact_start_is_the_lq_optimum_from_rest():
-    """With the preview long enough to be untruncated, the closed loop equals the open-loop minimiser of Eq. 7."""
+    """With the preview long enough to be untruncated, the closed loop equals the open-loop minimiser of (C3)."""
     t = np.arange(0, 4, DT)
     ref = _walking_reference(t)[:, 0]
     g = preview_gains(DT, ZC, horizon=3.5)
@@ -175,7 +175,7 @@ def test_exact_start_is_the_lq_optimum_from_rest():
     res = simulate(ref, g)
     np.testing.assert_allclose(res.x, x_opt, rtol=0, atol=1e-11)
     np.testing.assert_allclose(res.jerk, u_opt, rtol=0, atol=1e-7)
-    # Kajita Eq. 8 as printed drops the start constants: with a reference moving inside the first
+    # the law (C4) as printed drops the start constants: with a reference moving inside the first
     # preview window it is not optimal, so its cost is larger.
     printed = simulate(ref, g, exact_start=False)
     cost = lambda r: np.sum((r.zmp - ref) ** 2) + g.r / g.q_e * np.sum(np.diff(np.concatenate(([0], r.jerk))) ** 2)  # noqa: E731
@@ -197,3 +197,134 @@ def test_preview_anticipates_a_step_and_settles():
     assert res.x[np.searchsorted(t, 2.9)] > 1e-3  # moving 0.1 s ahead of the step
     assert abs(res.x[-1] - 0.05) < 1e-6 and abs(res.zmp[-1] - 0.05) < 1e-6
     assert res.zmp[t < 3.0].min() < -1e-3  # the ZMP first moves backwards (non-minimum phase)
+
+
+# --- the planner: footsteps of mk3, multi-body second stage -------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def mk3():
+    from robots import load_robot
+
+    return load_robot("mk3")
+
+
+@pytest.fixture(scope="module")
+def mk3_walk(mk3):
+    """Default parameters of ``preview`` for mk3, its footstep plan and a straight-line ZMP reference:
+    at rest between the feet for 0.3 s, then at each support-sole centre during single support and
+    along the straight line between the two soles during double support."""
+    from planners.footsteps import footsteps_from_params
+    from planners.params import resolve
+    from planners.preview import PLANNER
+
+    params = resolve(PLANNER.params, {}, robot=mk3, planner="preview")
+    fs = footsteps_from_params(params, mk3.tread)
+    centre = {p.index: np.array([p.x, p.y]) for p in _prints_world(fs)}
+    knots_t, knots = [0.0, 0.3], [0.5 * (centre[-1] + centre[0])] * 2
+    for ph in fs.phases:
+        if ph.kind == "single":
+            knots_t += [ph.t0, ph.t1]
+            knots += [centre[ph.stance[0]]] * 2
+    last = fs.n_steps
+    knots_t.append(fs.phases[-1].t1)
+    knots.append(0.5 * (centre[last - 1] + centre[last]))
+    knots = np.array(knots)
+    ref = np.column_stack([np.interp(fs.t, knots_t, knots[:, i]) for i in range(2)])
+    return params, fs, ref
+
+
+def _prints_world(fs):
+    from types import SimpleNamespace
+
+    out = []
+    for p in fs.prints:
+        xy, _ = fs.path.to_world(np.array(p.u), np.array(p.y))
+        out.append(SimpleNamespace(index=p.index, x=float(xy[0]), y=float(xy[1])))
+    return out
+
+
+def _best_lag(zmp, ref, t):
+    """The time shift τ [s] that best explains zmp(t) ≈ ref(t − τ) (least squares over a 1 ms grid)."""
+    taus = np.arange(-0.3, 0.3, 0.001)
+    cost = [np.sum((zmp - np.column_stack([np.interp(t - tau, t, ref[:, i]) for i in range(2)])) ** 2) for tau in taus]
+    return float(taus[int(np.argmin(cost))])
+
+
+def test_single_mass_zmp_tracks_a_straight_reference_without_lag(mk3_walk):
+    """Kajita's claim: with 1.6 s of preview the cart-table ZMP follows the reference with no lag and an error of a
+    few mm (at the corners of the reference); a servo without preview lags by a large fraction of a step."""
+    params, fs, ref = mk3_walk
+    g = preview_gains(params["dt"], params["com_height"], horizon=params["preview_horizon"], q_e=params["q_e"],
+                      r=params["r"], gravity=9.81)
+    res = simulate(ref, g)
+    err = np.linalg.norm(res.zmp - ref, axis=1)
+    assert err.max() < 0.005
+    assert np.sqrt(np.mean(err ** 2)) < 0.002
+    assert abs(_best_lag(res.zmp, ref, fs.t)) < 0.5 * params["dt"]
+    blind = simulate(ref, preview_gains(params["dt"], params["com_height"], horizon=params["dt"], gravity=9.81))
+    assert _best_lag(blind.zmp, ref, fs.t) > 0.1
+    assert np.linalg.norm(blind.zmp - ref, axis=1).max() > 10 * err.max()
+
+
+def test_second_stage_reduces_the_multibody_zmp_error(mk3, mk3_walk):
+    from planners.preview import two_stage_preview
+    from robots.zmp import multibody_zmp
+
+    params, fs, ref = mk3_walk
+    g = preview_gains(params["dt"], params["com_height"], horizon=params["preview_horizon"], r=params["r"],
+                      gravity=9.81)
+    res = two_stage_preview(mk3, ref, fs.feet, g)
+    s1, s2 = res.stages["stage1"], res.stages["stage2"]
+    assert s2["zmp_error_rms_m"] < 0.5 * s1["zmp_error_rms_m"]
+    assert s2["zmp_error_max_m"] < s1["zmp_error_max_m"]
+    assert res.history == [s1["zmp_error_max_m"], s2["zmp_error_max_m"]]
+    more = two_stage_preview(mk3, ref, fs.feet, g, passes=3)
+    assert more.stages["stage2"]["zmp_error_rms_m"] < s2["zmp_error_rms_m"]
+    assert len(more.history) == 4
+    # the reported ZMP is the multi-body ZMP of the joint trajectory returned
+    np.testing.assert_allclose(res.zmp, multibody_zmp(mk3, res.base, res.q, params["dt"]), atol=1e-12)
+    err = np.linalg.norm(res.zmp - ref, axis=1)
+    assert s2["zmp_error_max_m"] == pytest.approx(err.max()) and s2["zmp_error_rms_m"] == pytest.approx(np.sqrt(np.mean(err ** 2)))
+    # the legs carry the COG where it was asked (constant height)
+    from robots.kinematics import center_of_mass
+
+    com = center_of_mass(mk3, res.base, res.q)
+    np.testing.assert_allclose(com, res.com, atol=1e-6)
+    np.testing.assert_allclose(res.com[:, 2], params["com_height"])
+
+
+def test_planner_reports_both_stages_and_reuses_gains(mk3):
+    from planners.context import PlanContext
+    from planners.params import resolve
+    from planners.preview import PLANNER
+
+    values = {"n_steps": 4, "second_stage": 1}
+    params = resolve(PLANNER.params, values, robot=mk3, planner="preview")
+    motion = PLANNER.run(mk3, params, PlanContext())
+    before = preview_gains_cache_info()
+    again = PLANNER.run(mk3, params, PlanContext())
+    after = preview_gains_cache_info()
+    assert after.misses == before.misses and after.hits > before.hits
+    np.testing.assert_array_equal(motion.q, again.q)
+    s1, s2 = motion.info["stages"]["stage1"], motion.info["stages"]["stage2"]
+    assert motion.history == [s1["zmp_error_max_m"], s2["zmp_error_max_m"]]
+    assert s2["zmp_error_rms_m"] < s1["zmp_error_rms_m"]
+    assert motion.q.shape == (motion.n, mk3.dof) and np.all(np.isfinite(motion.q))
+    off = PLANNER.run(mk3, resolve(PLANNER.params, {**values, "second_stage": 0}, robot=mk3), PlanContext())
+    assert len(off.history) == 1 and "stage2" not in off.info["stages"]
+    assert off.history[0] == pytest.approx(s1["zmp_error_max_m"], rel=1e-9)
+
+
+def test_planner_parameters():
+    from planners.params import resolve
+    from planners.preview import PLANNER
+
+    names = [p.name for p in PLANNER.params]
+    for shared_name in ("n_steps", "step_length", "step_period", "sway_width", "com_height",
+                        "double_support_ratio", "swing_height", "turn", "dt"):
+        assert shared_name in names
+    assert PLANNER.param("preview_horizon").default == pytest.approx(1.6)
+    with pytest.raises(ParamError):
+        resolve(PLANNER.params, {"second_stage": 0.5, "com_height": 0.2}, planner="preview")
+    with pytest.raises(ParamError):
+        resolve(PLANNER.params, {"preview_horizon": 0.0, "com_height": 0.2}, planner="preview")

@@ -1,0 +1,378 @@
+"""From the Furuta pendulum models' link angles to a robot's joints and waist pose.
+
+The four Furuta strategies describe the walk by the angles of a few links:
+
+* **sagittal** (Furuta Fig. 8, the 5-link model): ``θ = (θ1 … θ5)`` in the
+  convention of planner-math note B1 — θ1, θ2, θ3 are the leans of the
+  upward link vectors (support ankle→knee, knee→hip, hip→trunk) from the
+  vertical, positive forward; θ4, θ5 the angles of the downward swing-leg
+  vectors (hip→knee, knee→ankle) from the downward vertical, positive when
+  the distal end is forward.  In absolute rotations about the world +y axis
+  (``ϑ``, what pinocchio's ``JointModelRY`` measures) ``ϑ = (θ1, θ2, θ3, −θ4, −θ5)``.
+* **lateral** (Furuta Figs. 10, 12): the roll of each leg line about the
+  foot's x axis and the roll of the pelvis, in world terms (positive = a
+  rotation about +x, which tilts an upward vector towards −y).
+
+With the project's joint conventions (yaw +z, roll +x, pitch +y, positive
+knee = flexion, zero pose = standing straight) the joints follow directly,
+for a trunk pitch θ3 and sole pitches ``p`` (0 = flat):
+
+    support leg:  hip pitch = θ2 − θ3,  knee = θ1 − θ2,  ankle pitch = p_s − θ1,
+                  hip roll = ρ_s − β,   ankle roll = −ρ_s
+    swing leg:    hip pitch = −θ4 − θ3, knee = θ4 − θ5,  ankle pitch = p_w + θ5,
+                  hip roll = ρ_w − β,   ankle roll = −ρ_w
+    hip yaw:      (foot yaw − pelvis yaw)
+
+(ρ leg rolls, β pelvis roll).  The waist pose then follows from the support
+sole, which stays where it is on the floor:
+``T_world_waist = T_world_sole · T_waist_sole(q)⁻¹`` with ``T_waist_sole``
+from forward kinematics (:func:`robots.kinematics.frame_poses`), so the
+multi-body ZMP and every metric come from the same robots code as for the
+other planners.  In double support both soles are fixed and the legs come
+from inverse kinematics (:func:`robots.ik.whole_body_ik`) for a given waist
+pose — the closed-chain constraint of Furuta Sec. 3.6.
+
+Lengths [m], angles [rad], arrays batched over N frames.
+"""
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from robots.ik import whole_body_ik
+from robots.kinematics import frame_poses
+from robots.rotations import base_pose, matrix_yaw, yaw_matrix
+
+from .errors import InfeasiblePlanError
+from .gait import Footstep, Motion
+
+SIDES = ("left", "right")
+
+
+def other(side: str) -> str:
+    """The other leg."""
+    return "right" if side == "left" else "left"
+
+
+def side_sign(side: str) -> float:
+    """+1 for the left leg (at +y), −1 for the right."""
+    return 1.0 if side == "left" else -1.0
+
+
+@dataclass(frozen=True)
+class LegLayout:
+    """One leg of a robot as the pendulum models see it.
+
+    ``columns`` maps a role (``hip_yaw`` — absent on 5-joint legs —,
+    ``hip_roll``, ``hip_pitch``, ``knee``, ``ankle_pitch``, ``ankle_roll``) to
+    the joint's column in ``robot.joint_names``; ``ids`` to its pinocchio
+    joint id.  At the zero pose: ``hip``, ``knee``, ``ankle`` are the pitch
+    joint origins and ``sole`` the sole centre (waist at the origin) [m];
+    ``thigh`` and ``shank`` the hip–knee and knee–ankle distances [m];
+    ``ankle_height`` the height of the ankle over the sole [m].
+    """
+
+    side: str
+    columns: dict[str, int]
+    ids: dict[str, int]
+    sole_frame_id: int
+    hip: np.ndarray
+    knee: np.ndarray
+    ankle: np.ndarray
+    sole: np.ndarray
+    thigh: float
+    shank: float
+    ankle_height: float
+
+    @property
+    def length(self) -> float:
+        """Hip-pitch axis to ankle-pitch axis with the leg stretched [m]."""
+        return self.thigh + self.shank
+
+
+_ROLES_6 = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
+_ROLES_5 = ("hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
+_ROLE_AXIS = {"hip_yaw": 2, "hip_roll": 0, "hip_pitch": 1, "knee": 1, "ankle_pitch": 1, "ankle_roll": 0}
+
+
+def leg_layout(robot: Any, side: str) -> LegLayout:
+    """The :class:`LegLayout` of ``robot``'s ``side`` leg (cached per model).
+
+    Raises :class:`InfeasiblePlanError` when the leg does not follow the
+    conventions the pendulum models rely on (joint order, axes along world
+    x/y/z at the zero pose, hip, knee and ankle pitch axes one above the other).
+    """
+    return _layouts(robot.model, tuple((s, tuple(robot.legs[s].joints), robot.legs[s].frame_id) for s in SIDES),
+                    robot.joint_names, robot.name)[side]
+
+
+@functools.lru_cache(maxsize=32)
+def _layouts(model: pin.Model, legs: tuple, joint_names: tuple[str, ...], name: str) -> dict[str, LegLayout]:
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, pin.neutral(model))
+    out = {}
+    for side, joints, fid in legs:
+        roles = _ROLES_6 if len(joints) == 6 else _ROLES_5
+        columns, ids = {}, {}
+        for role, joint in zip(roles, joints):
+            jid = model.getJointId(joint)
+            jm = model.joints[jid]
+            jd = jm.createData()
+            jm.calc(jd, np.zeros(1))
+            axis_local = np.asarray(jd.S, dtype=float).reshape(6)[3:]
+            axis = data.oMi[jid].rotation @ axis_local
+            k = _ROLE_AXIS[role]
+            if abs(abs(axis[k]) - 1.0) > 1e-6 or axis[k] < 0:
+                raise InfeasiblePlanError(
+                    f"robot '{name}': joint '{joint}' ({role}) must turn about +{'xyz'[k]} at the zero pose "
+                    "for the Furuta planners (yaw +z, roll +x, pitch +y)")
+            columns[role] = joint_names.index(joint)
+            ids[role] = jid
+        hip = np.array(data.oMi[ids["hip_pitch"]].translation)
+        knee = np.array(data.oMi[ids["knee"]].translation)
+        ankle = np.array(data.oMi[ids["ankle_pitch"]].translation)
+        sole = np.array(data.oMf[fid].translation)
+        for a, b in ((hip, knee), (knee, ankle), (ankle, sole)):
+            if abs(a[0] - b[0]) > 1e-6 or abs(a[1] - b[1]) > 1e-6:
+                raise InfeasiblePlanError(f"robot '{name}': the {side} hip, knee, ankle and sole must lie on one vertical "
+                                          "line at the zero pose for the Furuta planners")
+        out[side] = LegLayout(side=side, columns=columns, ids=ids, sole_frame_id=int(fid), hip=hip, knee=knee,
+                              ankle=ankle, sole=sole, thigh=float(hip[2] - knee[2]), shank=float(knee[2] - ankle[2]),
+                              ankle_height=float(ankle[2] - sole[2]))
+    return out
+
+
+def _column(n: int, value: Any) -> np.ndarray:
+    a = np.asarray(0.0 if value is None else value, dtype=float)
+    return np.broadcast_to(a, (n,)).astype(float)
+
+
+def single_support_joints(robot: Any, support: str, theta: np.ndarray, *, roll_support: Any = None,
+                          roll_swing: Any = None, pelvis_roll: Any = None, pelvis_yaw: Any = None,
+                          support_yaw: Any = None, swing_yaw: Any = None, support_pitch: Any = None,
+                          swing_pitch: Any = None, q_rest: np.ndarray | None = None) -> np.ndarray:
+    """Joint angles ``(N, J)`` from the link angles (module docstring).
+
+    ``theta (N, 5)`` sagittal link angles [rad]; the optional ``(N,)`` (or
+    scalar) arguments are the leg rolls ``roll_support``/``roll_swing``, the
+    pelvis roll, the yaws of the pelvis and of both soles, and the sole
+    pitches (positive = heel up).  Joints outside the legs keep ``q_rest``.
+    """
+    th = np.asarray(theta, dtype=float)
+    n = th.shape[0]
+    q = np.zeros((n, robot.dof)) if q_rest is None else np.tile(np.asarray(q_rest, dtype=float), (n, 1))
+    sup, sw = leg_layout(robot, support), leg_layout(robot, other(support))
+    beta = _column(n, pelvis_roll)
+    rs, rw = _column(n, roll_support), _column(n, roll_swing)
+    ps, pw = _column(n, support_pitch), _column(n, swing_pitch)
+    t1, t2, t3, t4, t5 = th.T
+    c = sup.columns
+    q[:, c["hip_pitch"]] = t2 - t3
+    q[:, c["knee"]] = t1 - t2
+    q[:, c["ankle_pitch"]] = ps - t1
+    q[:, c["hip_roll"]] = rs - beta
+    q[:, c["ankle_roll"]] = -rs
+    c = sw.columns
+    q[:, c["hip_pitch"]] = -t4 - t3
+    q[:, c["knee"]] = t4 - t5
+    q[:, c["ankle_pitch"]] = pw + t5
+    q[:, c["hip_roll"]] = rw - beta
+    q[:, c["ankle_roll"]] = -rw
+    yaw_p = _column(n, pelvis_yaw)
+    for layout, yaw in ((sup, support_yaw), (sw, swing_yaw)):
+        rel = _column(n, yaw) - yaw_p
+        if "hip_yaw" in layout.columns:
+            q[:, layout.columns["hip_yaw"]] = rel
+        elif np.any(np.abs(rel) > 1e-9):
+            raise InfeasiblePlanError(f"robot '{robot.name}' has no hip yaw joint: it cannot turn; set turn=0")
+    return q
+
+
+def sole_pose(x: np.ndarray, y: np.ndarray, yaw: np.ndarray, pitch: np.ndarray | None = None,
+              toe: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """World pose ``(R (N,3,3), p (N,3))`` of a sole whose flat footprint has centre ``x, y`` and ``yaw``.
+
+    A positive ``pitch`` [rad] rotates the sole about its toe edge, ``toe``
+    [m] ahead of the centre (heel up, the toe edge stays on the floor).
+    """
+    x, y, yaw = (np.asarray(v, dtype=float) for v in (x, y, yaw))
+    n = x.shape[0]
+    Rz = yaw_matrix(yaw)
+    p = np.column_stack([x, y, np.zeros(n)])
+    if pitch is None:
+        return Rz, p
+    b = np.asarray(pitch, dtype=float)
+    cb, sb = np.cos(b), np.sin(b)
+    Ry = np.zeros((n, 3, 3))
+    Ry[:, 0, 0], Ry[:, 0, 2], Ry[:, 1, 1], Ry[:, 2, 0], Ry[:, 2, 2] = cb, sb, 1.0, -sb, cb
+    R = Rz @ Ry
+    toe_point = p + Rz[:, :, 0] * toe
+    return R, toe_point - R[:, :, 0] * toe
+
+
+def base_on_support(robot: Any, q: np.ndarray, support: str, sole_R: np.ndarray, sole_p: np.ndarray) -> np.ndarray:
+    """Waist poses ``(N, 7)`` that keep the ``support`` sole at ``(sole_R, sole_p)`` for joints ``q (N, J)``."""
+    n = q.shape[0]
+    fid = leg_layout(robot, support).sole_frame_id
+    R_ws, p_ws = frame_poses(robot, [fid], base_pose(np.zeros((n, 3))), q)
+    R_ws, p_ws = R_ws[:, 0], p_ws[:, 0]
+    R_b = sole_R @ np.transpose(R_ws, (0, 2, 1))
+    p_b = sole_p - np.einsum("nij,nj->ni", R_b, p_ws)
+    return base_pose(p_b, rotation=R_b)
+
+
+def double_support_joints(robot: Any, base: np.ndarray, soles: dict[str, tuple[np.ndarray, np.ndarray]],
+                          q_rest: np.ndarray | None = None) -> tuple[np.ndarray, float]:
+    """Leg joints ``(N, J)`` for a waist trajectory with both soles fixed (closed chain, Sec. 3.6).
+
+    ``soles[side] = (R (N,3,3), p (N,3))``.  Returns ``q`` and the largest
+    shortfall [m] of the legs (0 when every pose is reachable).
+    """
+    feet = {s: np.column_stack([p, matrix_yaw(R)]) for s, (R, p) in soles.items()}
+    q, short = whole_body_ik(robot, base, feet, q_rest=q_rest, sole_rot={s: R for s, (R, _) in soles.items()})
+    worst = max(float(np.max(v)) if v.size else 0.0 for v in short.values())
+    return q, worst
+
+
+def soles_from_motion(robot: Any, base: np.ndarray, q: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """World poses of both soles ``side → (R (N,3,3), p (N,3))`` by forward kinematics."""
+    fids = [leg_layout(robot, s).sole_frame_id for s in SIDES]
+    R, p = frame_poses(robot, fids, base, q)
+    return {s: (R[:, i], p[:, i]) for i, s in enumerate(SIDES)}
+
+
+@dataclass
+class Segment:
+    """A piece of the walk on the global time grid: samples ``[i0, i1)``.
+
+    ``support`` is "left", "right" or "double"; ``base (M, 7)`` and ``q (M, J)``
+    its waist poses and joints; ``zmp_ref (M, 2)`` the model's ZMP [m];
+    ``series`` extra per-sample curves (name → (M,)), missing ones are NaN-free
+    zero-filled on assembly.
+    """
+
+    support: str
+    base: np.ndarray
+    q: np.ndarray
+    zmp_ref: np.ndarray
+    series: dict[str, np.ndarray]
+
+
+def assemble(robot: Any, dt: float, segments: list[Segment], footsteps: list[Footstep], info: dict[str, Any],
+             warnings: list[str] | None = None) -> Motion:
+    """Concatenate segments into a :class:`Motion`; the feet come from forward kinematics.
+
+    Feet rows are the sole centre x y z and yaw; where a sole is pitched (the
+    toe support of strategy IV) the sole centre is the frame's origin and the
+    pitch is kept in ``series['<side>_sole_pitch']`` [rad].
+    """
+    base = np.concatenate([s.base for s in segments])
+    q = np.concatenate([s.q for s in segments])
+    zmp_ref = np.concatenate([s.zmp_ref for s in segments])
+    support = np.concatenate([np.full(s.q.shape[0], s.support, dtype=object) for s in segments])
+    names = sorted({k for s in segments for k in s.series})
+    series = {k: np.concatenate([s.series.get(k, np.zeros(s.q.shape[0])) for s in segments]) for k in names}
+    soles = soles_from_motion(robot, base, q)
+    feet = {}
+    for side, (R, p) in soles.items():
+        feet[side] = np.column_stack([p, matrix_yaw(R)])
+        pitch = np.arctan2(-R[:, 2, 0], R[:, 0, 0] * np.cos(feet[side][:, 3]) + R[:, 1, 0] * np.sin(feet[side][:, 3]))
+        series[f"{side}_sole_pitch"] = pitch
+    if not (np.all(np.isfinite(base)) and np.all(np.isfinite(q))):
+        raise InfeasiblePlanError("the pendulum model produced no finite trajectory for these parameters; "
+                                  "shorten the step or lengthen the period")
+    return Motion(dt=float(dt), base=base, q=q, feet=feet, support=support, zmp_ref=zmp_ref, footsteps=footsteps,
+                  series=series, info=info, warnings=list(warnings or []))
+
+
+def angle_wrap(a: float) -> float:
+    """``a`` wrapped to (−π, π]."""
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+# ============================================================================ time grid
+
+@dataclass(frozen=True)
+class Phase:
+    """A phase of the walk ``[t0, t0 + duration)`` [s]: ``kind`` "single" or "double", ``step`` its step number."""
+
+    kind: str
+    t0: float
+    duration: float
+    step: int
+
+    @property
+    def t1(self) -> float:
+        return self.t0 + self.duration
+
+
+def phase_samples(phases: list[Phase], dt: float) -> tuple[np.ndarray, list[np.ndarray], np.ndarray]:
+    """Sample the phases on the grid ``t_i = i dt`` (the last phase includes its end).
+
+    Returns ``t (N,)``, per phase the sample indices, and a mask ``(N,)`` of
+    the samples within half a step of a phase boundary (lift-off and touch-down
+    instants: both feet are on the floor there).
+    """
+    t_end = phases[-1].t1
+    n = int(math.floor(t_end / dt + 1e-9)) + 1
+    t = np.arange(n) * dt
+    idx = []
+    for k, ph in enumerate(phases):
+        last = k == len(phases) - 1
+        mask = (t >= ph.t0 - 1e-9) & ((t < ph.t1 - 1e-9) | (last & (t <= ph.t1 + 1e-9)))
+        idx.append(np.nonzero(mask)[0])
+    boundary = np.zeros(n, dtype=bool)
+    for ph in phases[1:]:
+        boundary |= np.abs(t - ph.t0) < 0.5 * dt + 1e-9
+    return t, idx, boundary
+
+
+def smoothstep(s: np.ndarray) -> np.ndarray:
+    """3s² − 2s³ on [0, 1] (zero slope at both ends)."""
+    s = np.clip(np.asarray(s, dtype=float), 0.0, 1.0)
+    return s * s * (3.0 - 2.0 * s)
+
+
+def hermite_rate_correction(rate0: float, rate1: float, period: float, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """δ(t) with δ(0) = δ(T) = 0, δ̇(0) = ``rate0``, δ̇(T) = ``rate1`` (cubic Hermite), with δ̇, δ̈."""
+    T = float(period)
+    s = np.asarray(t, dtype=float) / T
+    h10, h11 = s * (1 - s) ** 2, s * s * (s - 1)
+    d10, d11 = (1 - s) * (1 - 3 * s), s * (3 * s - 2)
+    dd10, dd11 = (6 * s - 4) / T, (6 * s - 2) / T
+    return (T * (rate0 * h10 + rate1 * h11), rate0 * d10 + rate1 * d11, rate0 * dd10 + rate1 * dd11)
+
+
+def flat_soles(print_: "Footprint", n: int) -> tuple[np.ndarray, np.ndarray]:
+    """(R, p) of a flat footprint repeated over ``n`` frames."""
+    return sole_pose(np.full(n, print_.x), np.full(n, print_.y), np.full(n, print_.yaw))
+
+
+@dataclass(frozen=True)
+class Footprint:
+    """A sole on the floor: centre ``x, y`` [m], ``yaw`` [rad], which ``side``."""
+
+    side: str
+    x: float
+    y: float
+    yaw: float
+
+
+def standing_prints(robot: Any) -> dict[str, Footprint]:
+    """The two footprints of the robot standing at the zero pose with the waist above the origin."""
+    out = {}
+    for side in SIDES:
+        s = leg_layout(robot, side).sole
+        out[side] = Footprint(side, float(s[0]), float(s[1]), 0.0)
+    return out
+
+
+def landing_print(robot: Any, base: np.ndarray, q: np.ndarray, side: str) -> Footprint:
+    """The footprint of ``side``'s sole at the last frame of ``base``, ``q`` (flattened onto the floor)."""
+    R, p = soles_from_motion(robot, base[-1:], q[-1:])[side]
+    return Footprint(side, float(p[0, 0]), float(p[0, 1]), float(matrix_yaw(R)[0]))

@@ -1,0 +1,111 @@
+"""Support polygons and the signed distance of the ZMP to their edges.
+
+The support polygon of a frame is the sole rectangle of the support foot in
+single support, or the convex hull of both sole rectangles in double support.
+A sole rectangle is ``sole_length`` [m] along the foot's own x axis (rotated
+by the foot's yaw) and ``sole_width`` [m] across, centred on the sole centre.
+
+:func:`signed_margin` gives, for every frame, the distance [m] from a point to
+the polygon's boundary: positive inside, negative outside (then it is minus
+the Euclidean distance to the polygon).  All frames are done at once.
+"""
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+_CORNERS = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]], dtype=float) * 0.5   # counter-clockwise
+
+
+def sole_corners(foot: np.ndarray, length: float, width: float) -> np.ndarray:
+    """Corners (N,4,2) [m] of the sole rectangles of ``foot (N,4)`` = x y z yaw, counter-clockwise."""
+    f = np.asarray(foot, dtype=float)
+    c, s = np.cos(f[:, 3]), np.sin(f[:, 3])
+    local = _CORNERS * np.array([length, width])
+    x = f[:, None, 0] + c[:, None] * local[None, :, 0] - s[:, None] * local[None, :, 1]
+    y = f[:, None, 1] + s[:, None] * local[None, :, 0] + c[:, None] * local[None, :, 1]
+    return np.stack([x, y], axis=-1)
+
+
+def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance (N,) from points p to the segments a–b, all (N,2)."""
+    d = b - a
+    L2 = (d * d).sum(-1)
+    t = np.clip(((p - a) * d).sum(-1) / np.where(L2 > 0, L2, 1.0), 0.0, 1.0)
+    q = a + t[:, None] * d
+    return np.linalg.norm(p - q, axis=-1)
+
+
+def polygon_margin(points: np.ndarray, vertices: np.ndarray) -> np.ndarray:
+    """Signed distance (N,) of ``points (N,2)`` to the convex hull of ``vertices (N,V,2)``.
+
+    Positive inside (distance to the nearest edge), negative outside (minus
+    the distance to the hull).  Hull edges are found among all vertex pairs:
+    a pair is an edge when every vertex lies on one side of its line.
+    """
+    p = np.asarray(points, dtype=float)
+    v = np.asarray(vertices, dtype=float)
+    n, nv = v.shape[0], v.shape[1]
+    inside = np.full(n, np.inf)
+    outside = np.full(n, np.inf)
+    is_out = np.zeros(n, dtype=bool)
+    for i, j in itertools.combinations(range(nv), 2):
+        a, b = v[:, i], v[:, j]
+        d = b - a
+        L = np.linalg.norm(d, axis=-1)
+        ok = L > 1e-12
+        nrm = np.stack([-d[:, 1], d[:, 0]], axis=-1) / np.where(ok, L, 1.0)[:, None]
+        side = ((v - a[:, None, :]) * nrm[:, None, :]).sum(-1)            # (N,V)
+        tol = 1e-12
+        left = np.all(side >= -tol, axis=1)
+        right = np.all(side <= tol, axis=1)
+        edge = ok & (left | right)
+        if not edge.any():
+            continue
+        sgn = np.where(left, 1.0, -1.0)
+        dist = ((p - a) * nrm).sum(-1) * sgn                                # inward positive
+        inside = np.where(edge, np.minimum(inside, dist), inside)
+        is_out |= edge & (dist < 0)
+        seg = _segment_distance(p, a, b)
+        outside = np.where(edge, np.minimum(outside, seg), outside)
+    return np.where(is_out, -outside, inside)
+
+
+def support_vertices(feet: dict[str, np.ndarray], support: np.ndarray, length: float, width: float) -> np.ndarray:
+    """Vertices (N,8,2) of each frame's support polygon (single support: the sole's 4 corners, twice)."""
+    left = sole_corners(feet["left"], length, width)
+    right = sole_corners(feet["right"], length, width)
+    sup = np.asarray(support)
+    both = np.concatenate([left, right], axis=1)
+    out = both.copy()
+    lm = sup == "left"
+    rm = sup == "right"
+    out[lm] = np.concatenate([left[lm], left[lm]], axis=1)
+    out[rm] = np.concatenate([right[rm], right[rm]], axis=1)
+    return out
+
+
+def support_margin(points: np.ndarray, feet: dict[str, np.ndarray], support: np.ndarray,
+                   length: float, width: float) -> np.ndarray:
+    """Signed margin (N,) [m] of ``points (N,2)`` in each frame's support polygon (see the module docstring)."""
+    verts = support_vertices(feet, support, length, width)
+    sup = np.asarray(support)
+    out = np.empty(len(sup))
+    single = sup != "double"
+    if single.any():
+        out[single] = polygon_margin(np.asarray(points)[single], verts[single, :4])
+    if (~single).any():
+        out[~single] = polygon_margin(np.asarray(points)[~single], verts[~single])
+    return out
+
+
+def intervals(mask: np.ndarray) -> list[tuple[int, int]]:
+    """Runs of True in ``mask`` as (first, last) index pairs."""
+    m = np.asarray(mask, dtype=bool)
+    if not m.any():
+        return []
+    d = np.diff(np.concatenate([[0], m.astype(int), [0]]))
+    starts = np.flatnonzero(d == 1)
+    ends = np.flatnonzero(d == -1) - 1
+    return list(zip(starts.tolist(), ends.tolist()))

@@ -1,0 +1,189 @@
+"""The web designer in a real browser: Debian chromium, headless, driven by playwright.
+
+Skipped (with the reason) when /usr/bin/chromium or the playwright package is missing.
+Sliders are found from their label (the label's ``for`` points at the slider) and moved with
+the keyboard; scene nodes are read from the page as ``window.__viserMutable.nodeRefFromName``.
+"""
+from __future__ import annotations
+
+import json
+import os
+import time
+
+import pytest
+
+pytestmark = pytest.mark.browser
+
+CHROMIUM = "/usr/bin/chromium"
+ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
+        "--no-first-run"]
+NODES = ("/robot", "/footprints", "/traces/zmp", "/traces/zmp_ref", "/traces/com")
+EDIT_GAP_S = 0.07     # the browser sends at most one GUI message per 50 ms per connection
+
+
+@pytest.fixture(scope="module")
+def browser():
+    if not os.path.exists(CHROMIUM):
+        pytest.skip(f"{CHROMIUM} is missing (apt-get install chromium)")
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        pytest.skip("the playwright package is missing (pip install playwright)")
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
+        yield b
+        b.close()
+
+
+@pytest.fixture(scope="module")
+def designer():
+    from planners import available_planners
+
+    if "sway" not in available_planners():
+        pytest.skip("planner 'sway' is not in this installation yet")
+    from app.server import start_server
+
+    d = start_server(robot="mk3", planner="sway", port=0)
+    yield d
+    d.stop()
+
+
+@pytest.fixture(scope="module")
+def page(browser, designer):
+    """One tab shared by the tests below (each leaves it on the sway planner)."""
+    p = open_tab(browser, designer)
+    yield p
+    p.close()
+
+
+def open_tab(browser, designer):
+    page = browser.new_page(viewport={"width": 1100, "height": 760})
+    page.goto(f"http://127.0.0.1:{designer.port}")
+    page.wait_for_function(
+        "names => { const m = window.__viserMutable; return m && m.nodeRefFromName && "
+        "names.every(n => m.nodeRefFromName[n]); }", arg=list(NODES), timeout=60000)
+    wait_ready(page)
+    return page
+
+
+def wait_ready(page, timeout=60000):
+    page.get_by_text("Plan ready").first.wait_for(timeout=timeout)
+
+
+def zmp_signature(page) -> list[float]:
+    """Segment count and coordinate sum of the /traces/zmp line object in the page's three.js scene."""
+    return page.evaluate("""() => {
+        const ref = window.__viserMutable.nodeRefFromName['/traces/zmp'];
+        const root = ref.current || ref; let out = null;
+        root.traverse(o => { const a = o.geometry && o.geometry.attributes && o.geometry.attributes.instanceStart;
+            if (a && !out) { let s = 0; const d = a.data.array; for (let i = 0; i < d.length; i++) s += d[i];
+                             out = [a.count, s]; } });
+        return out; }""")
+
+
+def slider_thumb(page, label: str):
+    target = page.locator("label", has_text=label).filter(has_text=label).first
+    for_id = target.get_attribute("for")
+    return page.locator(f"[id='{for_id}'] [role=slider]")
+
+
+def slider_value(page, label: str) -> float:
+    return float(slider_thumb(page, label).get_attribute("aria-valuenow"))
+
+
+def nudge(page, label: str, presses: int = 1, key: str = "ArrowRight") -> None:
+    slider_thumb(page, label).focus()
+    for _ in range(presses):
+        page.keyboard.press(key)
+        time.sleep(EDIT_GAP_S)
+
+
+def test_the_page_shows_the_robot_and_the_traces(page):
+    assert page.get_by_text("Connecting...").count() == 0
+    meshes = page.evaluate("""() => { let n = 0; const r = window.__viserMutable.nodeRefFromName['/robot'];
+        (r.current || r).traverse(o => { if (o.isMesh) n++; }); return n; }""")
+    assert meshes >= 10                      # the URDF's boxes and cylinders
+    count, _ = zmp_signature(page)
+    assert count > 100
+    for label in ("Robot", "Planner", "Step length", "Step period", "Sway width", "Play"):
+        assert page.get_by_text(label, exact=True).count() >= 1, label
+
+
+def test_moving_step_length_changes_the_zmp_trace(page, designer):
+    (session,) = designer.sessions.values()
+    start = slider_value(page, "Step length")
+    sig = zmp_signature(page)
+    nudge(page, "Step length", 3)
+    page.wait_for_function(
+        """old => { const ref = window.__viserMutable.nodeRefFromName['/traces/zmp']; let s = null;
+            (ref.current || ref).traverse(o => { const a = o.geometry && o.geometry.attributes &&
+                o.geometry.attributes.instanceStart; if (a && s === null) { s = 0;
+                for (const v of a.data.array) s += v; } });
+            return s !== null && Math.abs(s - old) > 1e-3; }""", arg=sig[1], timeout=60000)
+    session.wait_idle(60)
+    assert slider_value(page, "Step length") == pytest.approx(start + 0.006)
+    assert session.plan.params["step_length"] == pytest.approx(start + 0.006)
+
+
+def test_two_tabs_keep_their_own_parameters(page, browser, designer):
+    second = open_tab(browser, designer)
+    try:
+        theirs = slider_value(second, "Step length")
+        mine = slider_value(page, "Step length")
+        nudge(page, "Step length", 2, key="ArrowLeft")
+        page.wait_for_function(
+            "([id, v]) => Math.abs(parseFloat(document.querySelector(`[id='${id}'] [role=slider]`)"
+            ".getAttribute('aria-valuenow')) - v) > 1e-9",
+            arg=[page.locator("label", has_text="Step length").first.get_attribute("for"), mine])
+        wait_ready(page)
+        assert slider_value(page, "Step length") == pytest.approx(mine - 0.004)
+        assert slider_value(second, "Step length") == pytest.approx(theirs)
+        sessions = sorted(designer.sessions.items())
+        assert sessions[0][1].plan.params["step_length"] == pytest.approx(mine - 0.004)
+        assert sessions[1][1].plan.params["step_length"] == pytest.approx(theirs)
+    finally:
+        second.close()
+
+
+def test_a_preset_round_trips_through_download_and_upload(page, tmp_path):
+    nudge(page, "Step length", 2)
+    saved = slider_value(page, "Step length")
+    page.get_by_text("Presets", exact=True).click()
+    with page.expect_download() as info:
+        page.get_by_text("Save preset", exact=True).click()
+    path = tmp_path / "preset.json"
+    info.value.save_as(path)
+    doc = json.loads(path.read_text())
+    assert doc["schema"] == "gait-preset/1" and doc["planner"] == "sway" and doc["robot"] == "mk3"
+    assert doc["params"]["step_length"] == pytest.approx(saved)
+    nudge(page, "Step length", 4)
+    assert slider_value(page, "Step length") == pytest.approx(saved + 0.008)
+    with page.expect_file_chooser() as chooser:
+        page.get_by_text("Load preset", exact=True).click()
+    chooser.value.set_files(str(path))
+    page.get_by_text("Loaded", exact=False).first.wait_for(timeout=30000)
+    page.wait_for_function(
+        "([id, v]) => Math.abs(parseFloat(document.querySelector(`[id='${id}'] [role=slider]`)"
+        ".getAttribute('aria-valuenow')) - v) < 1e-9",
+        arg=[page.locator("label", has_text="Step length").first.get_attribute("for"), saved])
+
+
+def test_switching_planner_changes_the_sliders(page, designer):
+    assert page.locator("label", has_text="ΔH").count() == 0
+    planner_input = page.locator(f"[id='{page.locator('label', has_text='Planner').first.get_attribute('for')}']")
+    switched = 0
+    for planner, label in (("straight", "ΔH"), ("vip", "σ"), ("final-states", "Final state")):
+        if planner not in designer.planners:
+            continue
+        planner_input.click()
+        page.get_by_role("option", name=planner, exact=True).click()
+        page.locator("label", has_text=label).first.wait_for(timeout=30000)
+        switched += 1
+        if planner != "straight":
+            assert page.locator("label", has_text="ΔH").count() == 0
+    assert switched
+    if "final-states" in designer.planners:
+        assert page.locator("label", has_text="Sway width").count() == 0   # not a parameter of final-states
+    planner_input.click()
+    page.get_by_role("option", name="sway", exact=True).click()
+    page.locator("label", has_text="Sway width").first.wait_for(timeout=30000)

@@ -1,0 +1,145 @@
+"""Inverse dynamics: gravity torques in statics, Newton's law for the ground reaction, the double-support split."""
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from kin_cases import BIPED6, get_robot, random_q, robot_params, smooth_motion
+from robots import KinematicsError
+from robots.differences import second_derivative
+from robots.dynamics import energy, generalized_motion, inverse_dynamics, joint_velocities, split_wrench
+from robots.kinematics import center_of_mass, frame_poses
+from robots.rotations import base_pose, base_to_pinocchio
+from robots.zmp import multibody_zmp
+
+
+def _feet(robot, base, q):
+    out = {}
+    for side in ("left", "right"):
+        _, p = frame_poses(robot, [robot.legs[side].frame_id], base, q)
+        out[side] = np.column_stack([p[:, 0], np.zeros(len(q))])
+    return out
+
+
+@pytest.mark.parametrize("name", robot_params())
+def test_static_torques_are_gravity_torques_with_the_contact_wrench(name):
+    robot = get_robot(name)
+    model = robot.model
+    data = model.createData()
+    rng = np.random.default_rng(41)
+    n = 4
+    q = np.repeat(random_q(robot, rng, 1, spread=0.3), n, axis=0)
+    base = np.repeat(base_pose(np.array([[0.01, 0.02, 0.3]]), yaw=np.array([0.2])), n, axis=0)
+    feet = _feet(robot, base, q)
+    for side in ("left", "right"):
+        res = inverse_dynamics(robot, base, q, 0.01, [side] * n, feet)
+        qp = base_to_pinocchio(base, q)[0]
+        g = pin.computeGeneralizedGravity(model, data, qp)
+        J = pin.computeFrameJacobian(model, data, qp, robot.legs[side].frame_id, pin.LOCAL_WORLD_ALIGNED)
+        f = np.linalg.solve(J[:, :6].T, g[:6])        # the one contact wrench that holds the robot up
+        expected = g[6:] - J[:, 6:].T @ f
+        np.testing.assert_allclose(res.tau, np.broadcast_to(expected, res.tau.shape), rtol=0, atol=1e-10)
+        np.testing.assert_allclose(res.wrenches[side], np.broadcast_to(f, (n, 6)), rtol=0, atol=1e-10)
+        np.testing.assert_allclose(res.wrenches[side][:, :3], [[0, 0, robot.mass * 9.81]] * n, atol=1e-10)
+        other = "right" if side == "left" else "left"
+        np.testing.assert_array_equal(res.wrenches[other], 0.0)
+        np.testing.assert_array_equal(res.qdot, 0.0)
+
+
+@pytest.mark.parametrize("name", robot_params())
+def test_ground_reaction_is_weight_plus_mass_times_com_acceleration(name):
+    robot = get_robot(name)
+    model = robot.model
+    data = model.createData()
+    rng = np.random.default_rng(43)
+    dt = 4e-3
+    base, q, _, _ = smooth_motion(rng, robot.dof, duration=0.3, dt=dt, amp=0.3)
+    n = len(q)
+    support = ["left"] * (n // 3) + ["double"] * (n // 3) + ["right"] * (n - 2 * (n // 3))
+    feet = _feet(robot, base, q)
+    res = inverse_dynamics(robot, base, q, dt, support, feet)
+    force = res.wrenches["left"][:, :3] + res.wrenches["right"][:, :3]
+    qp, v, a = generalized_motion(robot, base, q, dt)
+    weight = np.array([0, 0, robot.mass * 9.81])
+    for t in range(0, n, 5):
+        pin.centerOfMass(model, data, qp[t], v[t], a[t])
+        np.testing.assert_allclose(force[t], robot.mass * data.acom[0] + weight, rtol=0, atol=1e-9)
+    # and, to the stencil's accuracy, from the COM trajectory itself
+    acc = second_derivative(center_of_mass(robot, base, q), dt)
+    assert np.abs(force - robot.mass * acc - weight)[1:-1].max() < 1e-3 * robot.mass * 9.81
+    # the base rows of rnea - J_c^T f vanish: the torques alone move the joints
+    for t in range(0, n, 7):
+        full = pin.rnea(model, data, qp[t], v[t], a[t])
+        pin.computeJointJacobians(model, data, qp[t])
+        pin.updateFramePlacements(model, data)
+        for side in ("left", "right"):
+            J = pin.getFrameJacobian(model, data, robot.legs[side].frame_id, pin.LOCAL_WORLD_ALIGNED)
+            full = full - J.T @ res.wrenches[side][t]
+        np.testing.assert_allclose(full[:6], 0.0, atol=1e-9)
+        np.testing.assert_allclose(full[6:], res.tau[t], atol=1e-12)
+    # in single support the swing foot carries nothing
+    np.testing.assert_array_equal(res.wrenches["right"][: n // 3], 0.0)
+    np.testing.assert_array_equal(res.wrenches["left"][2 * (n // 3):], 0.0)
+
+
+def test_double_support_split_keeps_the_total_and_the_zmp():
+    robot = get_robot(BIPED6)
+    rng = np.random.default_rng(44)
+    dt = 4e-3
+    base, q, _, _ = smooth_motion(rng, robot.dof, duration=0.2, dt=dt, amp=0.2)
+    n = len(q)
+    feet = _feet(robot, base, q)
+    res = inverse_dynamics(robot, base, q, dt, ["double"] * n, feet)
+    soles = {s: feet[s][:, :3] for s in feet}
+    total_f = res.wrenches["left"][:, :3] + res.wrenches["right"][:, :3]
+    total_m = sum(np.cross(soles[s], res.wrenches[s][:, :3]) + res.wrenches[s][:, 3:] for s in soles)
+    # the combined wrench's ZMP on the floor is the multi-body ZMP (Eqs. 7–8), to the stencil's accuracy
+    zmp = np.column_stack([-total_m[:, 1] / total_f[:, 2], total_m[:, 0] / total_f[:, 2]])
+    assert np.abs(zmp - multibody_zmp(robot, base, q, dt))[1:-1].max() < 5e-4
+    # each foot's share is a fraction of the total force
+    share = res.wrenches["left"][:, :3] / total_f
+    assert np.all((share > -1e-12) & (share < 1 + 1e-12))
+    np.testing.assert_allclose(share, share[:, :1] * np.ones((1, 3)), atol=1e-12)
+
+
+def test_split_by_zmp_position_between_the_soles():
+    sole_l, sole_r = np.array([0.0, 0.05, 0.0]), np.array([0.0, -0.05, 0.0])
+    force = np.array([1.0, -2.0, 50.0])
+    for y, alpha in ((0.05, 1.0), (-0.05, 0.0), (0.0, 0.5), (0.025, 0.75), (0.3, 1.0)):
+        p = np.array([0.01, y, 0.0])
+        moment_o = np.cross(p, force) + np.array([0.0, 0.0, 0.3])   # a wrench whose ZMP is p
+        fl, nl, fr, nr = split_wrench(force, moment_o, sole_l, sole_r, None)
+        np.testing.assert_allclose(fl, alpha * force, atol=1e-12)
+        np.testing.assert_allclose(fl + fr, force, atol=1e-12)
+        np.testing.assert_allclose(np.cross(sole_l, fl) + nl + np.cross(sole_r, fr) + nr, moment_o, atol=1e-12)
+        # each foot's share acts at its own centre of pressure, shifted from its sole centre as p is from the
+        # segment between the soles: about that point the foot's moment is vertical
+        shift = p - (alpha * sole_l + (1 - alpha) * sole_r)
+        for f, m in ((fl, nl), (fr, nr)):
+            np.testing.assert_allclose((m - np.cross(shift, f))[:2], 0.0, atol=1e-12)
+
+
+def test_energy_and_joint_velocities():
+    dt = 0.01
+    t = np.arange(0, 1.0 + dt / 2, dt)
+    q = np.column_stack([0.5 * t, -2.0 * t])
+    qd = joint_velocities(q, dt)
+    np.testing.assert_allclose(qd, [[0.5, -2.0]] * len(t), atol=1e-12)
+    tau = np.column_stack([np.full_like(t, 2.0), np.full_like(t, 0.5)])
+    assert energy(tau, qd, dt) == pytest.approx((2.0 * 0.5 + 0.5 * 2.0) * 1.0, rel=1e-12)
+    assert energy(-tau, qd, dt) == pytest.approx(energy(tau, qd, dt))      # absolute mechanical power
+    assert energy(tau, 0 * qd, dt) == 0.0
+
+
+def test_dynamics_input_checks():
+    robot = get_robot(BIPED6)
+    base = base_pose(np.zeros((3, 3)))
+    q = np.zeros((3, robot.dof))
+    feet = {s: np.zeros((3, 4)) for s in ("left", "right")}
+    with pytest.raises(KinematicsError, match="support"):
+        inverse_dynamics(robot, base, q, 0.01, ["left", "flying", "left"], feet)
+    with pytest.raises(KinematicsError, match="one entry per frame"):
+        inverse_dynamics(robot, base, q, 0.01, ["left"], feet)
+    with pytest.raises(KinematicsError, match="feet"):
+        inverse_dynamics(robot, base, q, 0.01, ["left"] * 3, {"left": feet["left"]})

@@ -1,0 +1,449 @@
+"""The web designer's server, driven through viser's Python-side handles (no browser).
+
+Each "tab" is a websocket client speaking viser's protocol (tests/viser_client.py),
+so the server builds a real per-client session; the tests set GUI handles'
+values, wait for the planning to finish and look at the session's plan and
+scene nodes.  Worker-pool semantics (newest wins, fairness, cancellation)
+use a stand-in planner with controllable timing (tests/_toy_planner.py).
+"""
+from __future__ import annotations
+
+import json
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import _toy_planner
+from app import planview as pv
+from app.resources import preset_files
+from app.scene import UrdfPoser, load_urdf, resolve_mesh_path
+from app.server import start_server
+from app.worker import PlanningPool, PlanRequest
+from planners import registry
+from planners.presets import MAX_PRESET_BYTES, parse_preset
+from robots import SHIPPED_ROBOTS, load_robot
+from viser_client import FakeTab
+
+
+def _need(planner: str) -> None:
+    if planner not in registry.available_planners():
+        pytest.skip(f"planner '{planner}' is not in this installation yet")
+    try:
+        import planners.evaluate  # noqa: F401
+    except ImportError:
+        pytest.skip("planners.evaluate is not in this installation yet")
+
+
+@pytest.fixture(scope="module")
+def sway_server():
+    _need("sway")
+    designer = start_server(robot="mk3", planner="sway", port=0)
+    yield designer
+    designer.stop()
+
+
+@pytest.fixture
+def tab(sway_server):
+    """One connected tab on the sway server, with its first plan done."""
+    before = set(sway_server.sessions)
+    t = FakeTab(sway_server.port)
+    deadline = time.monotonic() + 20
+    while not set(sway_server.sessions) - before:
+        assert time.monotonic() < deadline, "no session for the new tab"
+        time.sleep(0.02)
+    session = sway_server.sessions[(set(sway_server.sessions) - before).pop()]
+    session.wait_idle(60)
+    yield session
+    t.close()
+
+
+def _zmp_points(session) -> np.ndarray:
+    return np.asarray(session.scene._nodes["zmp"].points, dtype=float)
+
+
+# -- with the real planners ---------------------------------------------------------
+
+def test_parameter_change_replans_and_moves_the_zmp_trace(tab):
+    first = tab.plan
+    assert first is not None and tab.last_error is None
+    old_points = _zmp_points(tab)
+    handle = tab.panel.param_handles["step_length"]
+    longer = round(float(handle.value) + 0.01, 3)
+    handle.value = longer
+    plan = tab.wait_idle(60)
+    assert plan is not first
+    assert plan.params["step_length"] == pytest.approx(longer)
+    new_points = _zmp_points(tab)
+    # the trace on screen is the new plan's multi-body ZMP, and longer steps carry it further forward
+    assert new_points[:, :, :2].reshape(-1, 2)[-1] == pytest.approx(np.asarray(plan.zmp)[-1], abs=1e-6)
+    assert new_points[:, :, 0].max() > old_points[:, :, 0].max() + 0.01
+    # footprints under /footprints follow the plan's footsteps
+    feet = pv.footprints(plan)
+    assert max(f.x for f in feet) > max(f.x for f in pv.footprints(first)) + 0.01
+
+
+def test_the_newest_of_rapid_changes_wins(tab):
+    handle = tab.panel.param_handles["step_length"]
+    values = [0.02, 0.03, 0.05, 0.035, 0.045]
+    seen: list[int] = []
+    original = tab._on_result
+
+    def spy(plan, final, seq):
+        seen.append(seq)
+        original(plan, final, seq)
+
+    tab._on_result = spy
+    try:
+        for v in values:
+            handle.value = v
+            time.sleep(0.01)
+        plan = tab.wait_idle(60)
+    finally:
+        tab._on_result = original
+    assert plan.params["step_length"] == pytest.approx(values[-1])
+    assert tab.scene.plan is plan
+    # stale results are either never computed or discarded: what is shown never goes back in time
+    assert tab.results >= 1 and seen == sorted(seen)
+
+
+def test_a_failing_plan_keeps_the_last_good_one(tab):
+    good = tab.plan
+    handle = tab.panel.param_handles["step_length"]
+    handle.value = 5.0                       # out of the parameter's range: the planner refuses it
+    assert tab.wait_idle(60) is good
+    assert tab.last_error and "step_length" in tab.last_error
+    assert "Could not plan" in tab.panel.status.content
+    assert tab.scene.plan is good
+    handle.value = 0.04
+    assert tab.wait_idle(60) is not good
+    assert tab.last_error is None
+
+
+def test_two_sessions_stay_independent(sway_server, tab):
+    other = FakeTab(sway_server.port)
+    try:
+        mine = tab
+        theirs = [s for s in sway_server.wait_for_sessions(2) if s is not mine][-1]
+        theirs.wait_idle(60)
+        their_plan = theirs.plan
+        their_value = theirs.panel.param_handles["step_length"].value
+        mine.panel.param_handles["step_length"].value = 0.022
+        mine.wait_idle(60)
+        assert mine.plan.params["step_length"] == pytest.approx(0.022)
+        assert theirs.panel.param_handles["step_length"].value == their_value
+        assert theirs.plan is their_plan and theirs.scene is not mine.scene
+        assert theirs.scene.plan is their_plan
+    finally:
+        other.close()
+
+
+def test_switching_planner_rebuilds_the_sliders(tab):
+    if "straight" not in tab.app.planners:
+        pytest.skip("planner 'straight' is not in this installation yet")
+    labels_before = {h.label for h in tab.panel.param_handles.values()}
+    tab.panel.planner.value = "straight"
+    plan = tab.wait_idle(90)
+    assert plan.planner == "straight"
+    spec = registry.get_planner("straight")
+    assert {h.label for h in tab.panel.param_handles.values()} == {p.label for p in spec.params}
+    assert {p.label for p in spec.params} != labels_before
+    tab.panel.planner.value = "sway"
+    tab.wait_idle(60)
+
+
+def test_preset_round_trip_and_malformed_presets(sway_server, tab):
+    tab.panel.param_handles["step_length"].value = 0.026
+    tab.wait_idle(60)
+    sent: list[tuple[str, bytes]] = []
+    tab._send = lambda name, data, client: sent.append((name, data))   # capture the download
+    data = tab.save_preset()
+    assert sent and sent[0][1] == data and sent[0][0].endswith(".json")
+    doc = json.loads(data)
+    assert parse_preset(data).params["step_length"] == pytest.approx(0.026)
+    tab.panel.param_handles["step_length"].value = 0.05
+    tab.wait_idle(60)
+    assert tab.load_preset("mine.json", data)
+    plan = tab.wait_idle(60)
+    assert plan.params["step_length"] == pytest.approx(0.026)
+    assert tab.panel.param_handles["step_length"].value == pytest.approx(0.026)
+    # malformed presets are refused with a message that says what is wrong; the plan stays
+    kept = tab.plan
+    bad = {
+        "broken.json": (b"{not json", "not valid JSON"),
+        "schema.json": (json.dumps({**doc, "schema": "gait-preset/0"}).encode(), "schema"),
+        "unknown.json": (json.dumps({**doc, "params": {"no_such_param": 1}}).encode(), "no_such_param"),
+        "range.json": (json.dumps({**doc, "params": {"step_length": 9.0}}).encode(), "out of range"),
+        "huge.json": (b" " * (MAX_PRESET_BYTES + 1), "too large"),
+    }
+    for name, (content, words) in bad.items():
+        assert not tab.load_preset(name, content)
+        assert words in tab.last_error, (name, tab.last_error)
+        assert "Preset not loaded" in tab.panel.preset_info.content
+    assert tab.plan is kept
+
+
+def test_builtin_presets_are_valid_and_reproduce_the_papers():
+    files = preset_files()
+    assert len(files) >= 7
+    seen = set()
+    for path in files:
+        preset = parse_preset(path.read_bytes(), source=path.name)
+        assert preset.robot in SHIPPED_ROBOTS, path.name
+        assert preset.name and preset.description, path.name
+        seen.add((preset.robot, preset.planner))
+    assert {("hoap1", "sway"), ("hoap1", "straight"), ("mk3", "vip"), ("mk3", "final-states"),
+            ("mk3", "double-support"), ("mk3", "multiphase"), ("mk5", "vip")} <= seen
+
+
+# -- designer plumbing (any planner) -------------------------------------------------
+
+@pytest.fixture
+def toy_server(monkeypatch):
+    _toy_planner.install(monkeypatch)
+    designer = start_server(robot="mk3", planner="toy", port=0)
+    yield designer
+    designer.stop()
+
+
+def _tab_session(designer, count=1):
+    tabs = [FakeTab(designer.port) for _ in range(count)]
+    sessions = designer.wait_for_sessions(count)
+    for s in sessions:
+        s.wait_idle(30)
+    return tabs, sessions
+
+
+def test_robot_dropdown_offers_only_known_robots(toy_server, tmp_path):
+    tabs, (session,) = _tab_session(toy_server)
+    try:
+        assert set(session.panel.robot.options) == set(toy_server.robot_choices) == set(SHIPPED_ROBOTS)
+        robot = session.robot
+        session.select_robot(str(tmp_path))              # a value no dropdown offers: ignored
+        assert session.robot is robot and session.panel.robot.value == "mk3"
+        session.panel.robot.value = "mk1"
+        plan = session.wait_idle(30)
+        assert session.robot.name == "mk1" and plan.robot == "mk1"
+        assert tuple(session.scene.urdf_joint_names) != () and set(session.scene.urdf_joint_names) == set(session.robot.joint_names)
+    finally:
+        for t in tabs:
+            t.close()
+
+
+def test_a_robot_folder_from_the_command_line_is_offered(monkeypatch, tmp_path):
+    import shutil
+
+    _toy_planner.install(monkeypatch)
+    folder = tmp_path / "student_bot"
+    shutil.copytree(load_robot("mk3").folder, folder)
+    toml = folder / "robot.toml"
+    toml.write_text(toml.read_text().replace('name = "mk3"', 'name = "student"'))
+    designer = start_server(robot=str(folder), planner="toy", port=0)
+    try:
+        assert designer.default_robot == "student" and "student" in designer.robot_choices
+        tabs, (session,) = _tab_session(designer)
+        assert session.robot.name == "student" and session.plan.robot == "student"
+        for t in tabs:
+            t.close()
+    finally:
+        designer.stop()
+
+
+def test_failure_notice_and_recovery_with_an_infeasible_plan(toy_server):
+    tabs, (session,) = _tab_session(toy_server)
+    try:
+        good = session.plan
+        session.panel.param_handles["fail"].value = 1
+        assert session.wait_idle(30) is good
+        assert "cannot stay in the sole" in session.last_error
+        session.panel.param_handles["fail"].value = 0
+        assert session.wait_idle(30) is not good and session.last_error is None
+    finally:
+        for t in tabs:
+            t.close()
+
+
+def test_pinning_overlays_the_pinned_plan(toy_server):
+    tabs, (session,) = _tab_session(toy_server)
+    try:
+        session.pin_plan()
+        pinned = session.pinned
+        session.panel.param_handles["step_length"].value = 0.07
+        plan = session.wait_idle(30)
+        assert session.pinned is pinned and plan is not pinned
+        assert session.scene._nodes["pin_zmp"].points.shape[0] == pinned.n - 1
+        assert "pinned" in [s["label"].split()[0] for s in session.panel.plots.handles["zmp_x"].series[1:]]
+        assert "| metric | current | pinned |" in session.panel.compare.content
+        session.unpin_plan()
+        assert not any(k.startswith("pin_") for k in session.scene._nodes)
+    finally:
+        for t in tabs:
+            t.close()
+
+
+def test_playback_moves_the_robot(toy_server):
+    tabs, (session,) = _tab_session(toy_server)
+    try:
+        base = session.scene._base
+        session.seek(1.0)
+        start = np.array(base.position)
+        session.toggle_play()
+        assert session.panel.play.label == "Pause"
+        time.sleep(0.6)
+        session.toggle_play()
+        assert session.panel.play.label == "Play"
+        t = session.playback.time
+        assert 1.2 < t < 3.0
+        i = pv.frame_index(session.plan.n, session.plan.dt, t)
+        assert np.array(base.position) == pytest.approx(session.plan.base[i, :3], abs=1e-6)
+        assert not np.allclose(np.array(base.position), start)
+    finally:
+        for t in tabs:
+            t.close()
+
+
+# -- the planning pool ------------------------------------------------------------
+
+def _toy_request(robot, seq, log, **values):
+    return PlanRequest(robot=robot, planner="toy", values=values, seq=seq, quick_first=False,
+                       on_result=lambda plan, final, s: log.append((s, final, plan.params)),
+                       on_error=lambda exc, s: log.append((s, "error", str(exc))))
+
+
+def _wait(predicate, timeout=20.0):
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        assert time.monotonic() < deadline
+        time.sleep(0.01)
+
+
+def test_pool_keeps_one_pending_request_per_session(monkeypatch):
+    _toy_planner.install(monkeypatch)
+    robot = load_robot("mk3")
+    pool = PlanningPool(1, patience=10.0)
+    log: list = []
+    try:
+        pool.submit("a", _toy_request(robot, 1, log, delay=0.3))
+        time.sleep(0.05)
+        for seq in range(2, 8):
+            pool.submit("a", _toy_request(robot, seq, log, delay=0.0, step_length=0.01 * seq))
+        _wait(pool.idle)
+        # the running request finished (it is not iterative and short), the queued ones collapsed to the newest
+        assert [entry[0] for entry in log] == [1, 7]
+        assert log[-1][2]["step_length"] == pytest.approx(0.07)
+    finally:
+        pool.shutdown()
+
+
+def test_pool_is_fair_between_sessions(monkeypatch):
+    _toy_planner.install(monkeypatch)
+    robot = load_robot("mk3")
+    pool = PlanningPool(1, patience=10.0)
+    log: list = []
+    stop = threading.Event()
+
+    def busy_tab():
+        seq = 0
+        while not stop.is_set():
+            seq += 1
+            pool.submit("busy", _toy_request(robot, seq, log, delay=0.05))
+            time.sleep(0.005)
+
+    spammer = threading.Thread(target=busy_tab)
+    try:
+        spammer.start()
+        time.sleep(0.15)
+        pool.submit("quiet", PlanRequest(robot=robot, planner="toy", values={"delay": 0.0}, seq=1, quick_first=False,
+                                         on_result=lambda plan, final, s: log.append(("quiet", final, None))))
+        _wait(lambda: any(e[0] == "quiet" for e in log), timeout=5.0)
+        # the quiet tab waited for at most the busy tab's running plan, not for its stream of requests
+        after = [e for e in log[:log.index(next(e for e in log if e[0] == "quiet"))]]
+        busy_before = [e for e in after if e[0] != "quiet"]
+        assert len(busy_before) <= 5
+    finally:
+        stop.set()
+        spammer.join()
+        pool.shutdown()
+
+
+def test_pool_cancels_a_superseded_long_plan(monkeypatch):
+    _toy_planner.install(monkeypatch)
+    robot = load_robot("mk3")
+    pool = PlanningPool(1, patience=0.1)
+    log: list = []
+    try:
+        pool.submit("a", _toy_request(robot, 1, log, delay=3.0))
+        time.sleep(0.3)                      # longer than the patience: the running plan is cancelled
+        start = time.monotonic()
+        pool.submit("a", _toy_request(robot, 2, log, delay=0.0))
+        _wait(pool.idle, timeout=5.0)
+        assert [e[0] for e in log] == [2] and time.monotonic() - start < 2.0
+        assert pool.cancelled >= 1
+    finally:
+        pool.shutdown()
+
+
+# -- pure helpers -------------------------------------------------------------------
+
+def test_a_diverged_plan_is_refused(monkeypatch):
+    from app.session import plan_problem
+
+    robot = load_robot("mk3")
+    plan = _toy_planner.plan(robot, "toy", {})
+    assert plan_problem(plan, robot) == ""
+    plan.zmp = plan.zmp * 1e12
+    assert "diverged" in plan_problem(plan, robot)
+    plan.zmp = plan.zmp * np.nan
+    assert "non-finite" in plan_problem(plan, robot)
+
+
+def test_support_polygon_margin_is_signed_distance():
+    square = np.array([[0.0, 0.0], [0.1, 0.0], [0.1, 0.1], [0.0, 0.1]])
+    pts = np.array([[0.05, 0.05], [0.02, 0.05], [0.15, 0.05], [0.13, 0.14]])
+    d = pv.signed_distance(pts, square)
+    assert d == pytest.approx([0.05, 0.02, -0.05, -np.hypot(0.03, 0.04)])
+    feet = {"left": np.array([0.0, 0.05, 0.0, 0.0]), "right": np.array([0.1, -0.05, 0.0, 0.3])}
+    hull = pv.support_polygon(feet, "double", 0.08, 0.05)
+    corners = np.concatenate([pv.sole_corners(feet[s], 0.08, 0.05) for s in feet])
+    assert np.all(pv.signed_distance(corners, hull) >= -1e-12)       # both soles inside the hull
+    mid = 0.5 * (feet["left"][:2] + feet["right"][:2])
+    assert pv.signed_distance(mid[None], hull)[0] > 0                # and the gap between them
+
+
+def test_fast_urdf_poses_match_yourdfpy():
+    import viser
+
+    robot = load_robot("mk3")
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        from viser.extras import ViserUrdf
+
+        urdf = load_urdf(robot.urdf_path)
+        viewer = ViserUrdf(server, urdf, root_node_name="/robot")
+        poser = UrdfPoser(viewer)
+        assert poser.fast
+        rng = np.random.default_rng(1)
+        q = rng.uniform(-0.5, 0.5, size=(3, len(poser.names)))
+        wxyz, pos = poser.poses(q)
+        for i in range(3):
+            urdf.update_cfg(q[i])
+            for k, (joint, _) in enumerate(poser._moving):
+                t = urdf.get_transform(joint.child, joint.parent)
+                assert pos[i, k] == pytest.approx(t[:3, 3], abs=1e-9)
+                w = wxyz[i, k]
+                x, y, z = w[1:]
+                r = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w[0]), 2 * (x * z + y * w[0])],
+                              [2 * (x * y + z * w[0]), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w[0])],
+                              [2 * (x * z - y * w[0]), 2 * (y * z + x * w[0]), 1 - 2 * (x * x + y * y)]])
+                assert r == pytest.approx(t[:3, :3], abs=1e-9)
+    finally:
+        server.stop()
+
+
+def test_package_mesh_paths_resolve_beside_the_urdf(tmp_path):
+    (tmp_path / "meshes").mkdir()
+    mesh = tmp_path / "meshes" / "foot.stl"
+    mesh.write_bytes(b"solid x\nendsolid x\n")
+    assert resolve_mesh_path("package://my_robot/meshes/foot.stl", tmp_path) == str(mesh)
+    assert resolve_mesh_path("meshes/foot.stl", tmp_path) == str(mesh)

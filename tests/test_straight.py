@@ -1,0 +1,147 @@
+"""The straight-legged planner (Kurazume Secs. III–IV) against the paper's simulation (Figs. 10–16)."""
+import numpy as np
+import pytest
+
+from planners import plan
+from planners.errors import ParamError
+from planners.params import resolve
+from planners.straight import (
+    PLANNER, SIDES, _leg_points, bound_acceleration, leg_distance, probe_moves, reach_heights, smooth_cover,
+)
+from planners.evaluate import support_leg
+from planners.sway import start_walk
+from planners.sway_compensation import natural_sway_width
+from robots import load_robot
+
+
+@pytest.fixture(scope="module")
+def paper():
+    """HOAP-1 at the paper's settings: 4 s walking period, 100 iterations, 500 rad/s² (dt coarsened to 20 ms)."""
+    robot = load_robot("hoap1")
+    W = natural_sway_width(com_height=robot.stand_com_height, step_period=2.0, double_support_ratio=0.2,
+                           tread=robot.tread)
+    common = dict(n_steps=6, step_period=2.0, sway_width=round(W, 3), dt=0.02)
+    sway = plan(robot, "sway", common)
+    heights = {}
+
+    def seen(progress):
+        if progress.motion is not None and progress.iteration:
+            heights[progress.iteration] = progress.motion.series["cog_target_height"].copy()
+
+    straight = plan(robot, "straight", dict(common, iterations=100, knee_acc_max=500.0), on_progress=seen)
+    return robot, sway, straight, heights
+
+
+def _cycle(p):
+    t0, t1 = p.info["cycle_s"]
+    return (p.t >= t0 - 1e-9) & (p.t < t1 - 1e-9)
+
+
+def test_fig10_waist_moves_up_and_down_periodically(paper):
+    _, sway, straight, heights = paper
+    c = _cycle(straight)
+    z = straight.com[:, 2]
+    assert np.ptp(z[c]) > 1e-3 and np.ptp(sway.com[c, 2]) < 1e-5       # up-and-down vs constant height
+    n = int(round(2.0 / straight.dt))
+    i0 = int(np.flatnonzero(c)[0])
+    step_a, step_b = z[i0:i0 + n], z[i0 + n:i0 + 2 * n]
+    assert np.abs(step_a - step_b).max() < 0.3 * np.ptp(z[c])          # one step repeats the other
+    # obtained gradually by the convergent calculation: the waist rises over the iterations
+    # and the oscillation grows out of the constant height of the first iterate
+    means = [heights[i][c].mean() for i in (1, 5, 20, 100)]
+    assert np.all(np.diff(means) > 0)
+    assert np.ptp(heights[1][c]) < np.ptp(heights[100][c])
+
+
+def test_fig11_support_knee_reaches_about_180_degrees_twice_per_cycle(paper):
+    _, sway, straight, _ = paper
+    c = _cycle(straight)
+    single = c & (straight.support != "double")
+    phases = np.split(np.flatnonzero(single), np.flatnonzero(np.diff(np.flatnonzero(single)) > 1) + 1)
+    assert len(phases) == 2
+    for idx in phases:
+        assert straight.series["knee_angle_deg"][idx].max() >= 177.0
+        assert sway.series["knee_angle_deg"][idx].max() < 160.0
+
+
+def test_fig12_convergent_calculation_reduces_the_zmp_error_despite_the_height_changes(paper):
+    _, _, straight, _ = paper
+    without = straight.info["zmp_error_without_rectification_m"]
+    assert straight.metrics["zmp_error_max_m"] < without
+    assert straight.metrics["zmp_margin_min_m"] > 0.0
+
+
+def test_figs14_to_16_knee_indices_and_torque_are_smaller(paper):
+    _, sway, straight, _ = paper
+    for key in ("ksi_mean", "kti_mean", "knee_torque_rms_Nm"):
+        assert straight.metrics[key] < 0.7 * sway.metrics[key], key
+    assert straight.metrics["knee_angle_max_deg"] > sway.metrics["knee_angle_max_deg"] + 20
+
+
+def test_energy_per_cycle_is_reported_for_both_patterns(paper):
+    # Table I's 13.3 J -> 6.5 J is the paper's measured claim; here the mechanical energy
+    # sum |tau qdot| of one cycle must at least be a positive part of the whole walk's.
+    _, sway, straight, _ = paper
+    for p in (sway, straight):
+        assert 0.0 < p.metrics["energy_cycle_J"] < p.metrics["energy_J"]
+
+
+@pytest.mark.parametrize("bad", [dict(knee_acc_max=0.0), dict(index="torque"), dict(delta_h=0.5),
+                                 dict(iterations=-1), dict(e_th=-0.001), dict(step_period=10.0)])
+def test_out_of_range_parameters_raise(bad):
+    with pytest.raises(ParamError):
+        plan("hoap1", "straight", bad)
+
+
+@pytest.mark.parametrize("planner", ["sway", "straight"])
+def test_an_unreachable_height_gives_warnings_not_a_crash(planner):
+    p = plan("hoap1", planner, {"com_height": 0.35, "n_steps": 2, "iterations": 3})
+    assert p.warnings and any("reach" in w for w in p.warnings)
+    for a in (p.com, p.zmp, p.base, p.q):
+        assert np.all(np.isfinite(a))
+    assert all(np.isfinite(v) for v in p.metrics.values() if isinstance(v, float))
+
+
+def test_linear_probe_picks_the_circle_search_candidate():
+    robot = load_robot("hoap1")
+    params = resolve(PLANNER.params, {"n_steps": 3}, robot=robot)
+    params["com_height"] = 0.24
+    start = start_walk(robot, params)
+    fs, tr = start.footsteps, start.sway
+    leg = support_leg(fs.support, fs.feet, tr.zmp)
+    mask = fs.support != "double"
+    kw = dict(radius=0.001, index="ksi", dt=fs.dt)
+    circle = probe_moves(robot, start.state, fs.feet, tr.zmp, tr.heading, leg, mask, method="circle", **kw)
+    linear = probe_moves(robot, start.state, fs.feet, tr.zmp, tr.heading, leg, mask, method="linear", **kw)
+    same = np.all(np.abs(circle - linear) < 1e-12, axis=1)[mask]
+    assert same.mean() > 0.9
+    assert np.any(circle[mask, 2] > 0)         # bent knees: the search lifts the COG
+
+
+def test_bound_acceleration_meets_the_bound_and_leaves_smooth_trajectories_alone():
+    t = np.linspace(0.0, 1.0, 201)
+    kinked = np.abs(t - 0.5)
+    for bound in (1e-3, 1e-4):
+        y = bound_acceleration(kinked, bound, lower=0.0)
+        assert np.abs(np.diff(y, 2)).max() <= bound * 1.01 and y.min() >= 0.0
+    smooth = 0.1 * np.sin(2 * np.pi * t)
+    assert np.array_equal(bound_acceleration(smooth, 1e-2), smooth)
+
+
+def test_smooth_cover_never_lies_below():
+    h = np.zeros(100)
+    h[40:45] = [0.001, 0.003, 0.002, 0.004, 0.001]
+    cov = smooth_cover(h, 6)
+    assert np.all(cov >= h - 1e-15) and np.abs(np.diff(cov, 2)).max() < 0.5 * h.max()
+
+
+def test_reach_heights_bring_every_hip_within_reach():
+    robot = load_robot("hoap1")
+    params = resolve(PLANNER.params, {"n_steps": 3, "com_height": 0.3}, robot=robot)
+    start = start_walk(robot, params)
+    fs = start.footsteps
+    base = start.state.base.copy()
+    base[:, 2] += reach_heights(robot, base, fs.feet, fs.support)
+    for side in SIDES:
+        hip, ankle = _leg_points(robot, side, base, fs.feet[side])
+        assert np.all(np.linalg.norm(hip - ankle, axis=1) <= leg_distance(robot, side, np.radians(2.0)) + 1e-9)

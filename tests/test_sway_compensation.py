@@ -1,0 +1,151 @@
+"""The sway compensation trajectory (Kurazume Eqs. 1–6)."""
+import math
+
+import numpy as np
+import pytest
+
+from planners.footsteps import plan_footsteps
+from planners.support_polygon import support_margin
+from planners.sway_compensation import (
+    GRAVITY, natural_sway_width, periodic_speed, sample_segments, sway_compensation,
+)
+
+Z, T, S, TREAD = 0.2, 0.6, 0.05, 0.08
+SOLE = (0.09, 0.05)
+
+
+def walk(n=8, **kw):
+    args = dict(n_steps=n, step_length=S, step_period=T, double_support_ratio=0.2, tread=TREAD, dt=0.005)
+    args.update(kw)
+    return plan_footsteps(**args)
+
+
+@pytest.fixture(scope="module", params=[3, 8])
+def traj(request):
+    fs = walk(request.param)
+    W = natural_sway_width(com_height=Z, step_period=T, double_support_ratio=0.2, tread=TREAD)
+    return fs, sway_compensation(fs, com_height=Z, sway_width=W, sole=SOLE)
+
+
+def test_zmp_of_every_segment_lies_on_its_support_line(traj):
+    fs, tr = traj
+    A = Z / GRAVITY
+    for seg in tr.segments_m():
+        tau = np.linspace(0.0, seg.duration, 9)
+        pos, _, acc = seg.cog(tau)
+        zmp = pos - A * acc                       # Eq. 1 from the COG of Eqs. 4-5
+        theta, d = seg.line()                     # Eq. 2
+        resid = zmp[:, 0] * math.cos(theta) + zmp[:, 1] * math.sin(theta) - d
+        assert np.abs(resid).max() < 1e-6
+        assert np.abs(zmp - seg.zmp(tau)).max() < 1e-6
+        # and the line joins two sole centres of the walk
+        centres = np.array([[p.u * fs.step_length, p.y] for p in fs.prints])
+        for end in (seg.a, seg.b):
+            assert np.min(np.linalg.norm(centres - end, axis=1)) < 1e-12
+
+
+def test_paper_coefficients_reproduce_eqs_4_and_5(traj):
+    _, tr = traj
+    w = 1.0 / math.sqrt(Z / GRAVITY)
+    for seg in tr.segments_m()[::3]:
+        c = seg.paper_coefficients()
+        t = np.linspace(0, seg.duration, 5)
+        x = c["C1x"] * np.exp(w * t) + c["C2x"] * np.exp(-w * t) + c["a2"] * t ** 2 + c["a1"] * t + c["a0"]
+        y = c["C1y"] * np.exp(w * t) + c["C2y"] * np.exp(-w * t) + c["b2"] * t ** 2 + c["b1"] * t + c["b0"]
+        pos, _, _ = seg.cog(t)
+        assert np.allclose(pos, np.column_stack([x, y]), atol=1e-9)
+
+
+def test_cog_is_c1_and_zmp_continuous_across_segments(traj):
+    _, tr = traj
+    segs = tr.segments_m()
+    for a, b in zip(segs[:-1], segs[1:]):
+        assert a.t0 + a.duration == pytest.approx(b.t0, abs=1e-9)
+        pa, va, _ = a.cog(np.array([a.duration]))
+        pb, vb, _ = b.cog(np.array([0.0]))
+        assert np.abs(pa - pb).max() < 1e-9 and np.abs(va - vb).max() < 1e-8
+        assert np.abs(a.zmp(np.array([a.duration])) - b.zmp(np.array([0.0]))).max() < 1e-9
+
+
+def test_walk_starts_and_ends_at_rest(traj):
+    fs, tr = traj
+    segs = tr.segments_m()
+    p0, v0, a0 = segs[0].cog(np.array([0.0]))
+    assert np.abs(p0).max() < 1e-12 and np.abs(v0).max() < 1e-12 and np.abs(a0).max() < 1e-9
+    last = segs[-1]
+    p1, v1, a1 = last.cog(np.array([last.duration]))
+    end = np.array([fs.footsteps[-1].x, 0.5 * (fs.footsteps[-1].y + fs.footsteps[-2].y)])
+    assert np.abs(p1 - end).max() < 1e-9 and np.abs(v1).max() < 1e-9 and np.abs(a1).max() < 1e-7
+    # sampled: the first and last samples sit still, the ZMP under the COG
+    assert np.abs(tr.cog_uy_vel[[0, -1]]).max() < 1e-9
+    assert np.abs(tr.zmp[[0, -1]] - tr.cog[[0, -1], :2]).max() < 1e-7
+
+
+def test_steady_walking_has_the_sway_width_and_the_periodic_speed():
+    fs = walk(10)
+    W = 0.05
+    tr = sway_compensation(fs, com_height=Z, sway_width=W)
+    mids = fs.mid_single[3:-3]
+    pos, vel, _, _ = sample_segments(tr.segments, mids)
+    assert np.allclose(np.abs(pos[:, 1]), W / 2, atol=1e-9)       # peak-to-peak sway W
+    assert np.abs(vel[:, 1]).max() < 1e-9                          # lateral extreme at mid single support
+    assert np.allclose(pos[:, 0], np.round(pos[:, 0]), atol=1e-9)  # COG above the sole centre (u integer)
+    # the forward speed there: the closed form of planner-math note A1, written independently
+    A = Z / GRAVITY
+    h = 0.5 * T / math.sqrt(A)
+    v_y = W / (T - 2 * math.sqrt(A) * math.tanh(h))
+    v_x = v_y * S / TREAD
+    C = (S - v_x * T) / (4 * math.sinh(h))
+    V_b = v_x + 2 * C / math.sqrt(A) * math.cosh(h)
+    assert periodic_speed(A, T, TREAD, W) * S == pytest.approx(V_b, rel=1e-9)
+    assert np.allclose(vel[:, 0] * S, V_b, rtol=1e-7)
+
+
+def test_sampled_zmp_matches_the_discrete_single_mass_model():
+    fs = walk(6, dt=0.001)
+    tr = sway_compensation(fs, com_height=Z, sway_width=0.05)
+    c = tr.cog[:, :2]
+    A = Z / GRAVITY
+    acc = (c[2:] - 2 * c[1:-1] + c[:-2]) / fs.dt ** 2
+    zmp_fd = c[1:-1] - A * acc
+    assert np.abs(zmp_fd - tr.zmp[1:-1]).max() < 2e-4
+
+
+def test_zmp_stays_in_the_support_polygon_for_a_suitable_sway_width(traj):
+    fs, tr = traj
+    assert tr.zmp_in_soles
+    margin = support_margin(tr.zmp, fs.feet, fs.support, *SOLE)
+    assert margin.min() > 0.0
+
+
+def test_an_unsuitable_sway_width_is_reported():
+    fs = walk(8)
+    tr = sway_compensation(fs, com_height=Z, sway_width=0.0, sole=SOLE)
+    assert not tr.zmp_in_soles
+    assert support_margin(tr.zmp, fs.feet, fs.support, *SOLE).min() < 0
+
+
+def test_natural_sway_width_minimises_the_single_support_zmp_offset():
+    W0 = natural_sway_width(com_height=Z, step_period=T, double_support_ratio=0.2, tread=TREAD)
+    assert 0 < W0 < TREAD
+
+    def offset(W):
+        fs = walk(10)
+        tr = sway_compensation(fs, com_height=Z, sway_width=W)
+        steady = (fs.t > fs.mid_single[3]) & (fs.t < fs.mid_single[-4]) & (fs.support != "double")
+        d = [np.linalg.norm(tr.zmp[i] - fs.feet[fs.support[i]][i, :2]) for i in np.flatnonzero(steady)]
+        return float(np.sqrt(np.mean(np.square(d))))
+
+    assert offset(W0) < offset(W0 - 0.01) and offset(W0) < offset(W0 + 0.01)
+
+
+def test_turning_walk_is_continuous_and_follows_the_feet():
+    fs = walk(8, turn_deg=12.0)
+    tr = sway_compensation(fs, com_height=Z, sway_width=0.05)
+    step = np.linalg.norm(np.diff(tr.cog[:, :2], axis=0), axis=1)
+    assert step.max() < 0.5 * fs.dt   # under 0.5 m/s everywhere: no jumps
+    assert tr.heading[-1] == pytest.approx(fs.footsteps[-1].yaw, abs=1e-9)
+    # the turned walk is the straight one, mapped
+    straight = sway_compensation(walk(8), com_height=Z, sway_width=0.05)
+    xy, _ = fs.path.to_world(straight.cog_uy[:, 0], straight.cog_uy[:, 1])
+    assert np.allclose(xy, tr.cog[:, :2], atol=1e-12)
