@@ -54,6 +54,10 @@ class Panel:
                 self.speed = gui.add_dropdown("Speed", SPEEDS, initial_value="1",
                                               hint="playback speed (1 = real time)")
                 self.loop = gui.add_checkbox("Loop", True, hint="start again at the end")
+                self.show_robot = gui.add_checkbox("Show robot", True,
+                                                   hint="hide the robot to see the COG, the COG–ZMP line and the knee axis")
+                self.show_markers = gui.add_checkbox("Show markers", True,
+                                                     hint="the support polygon, ZMP, COG and knee axis at this instant")
             self._param_folder = gui.add_folder("Parameters", expand_by_default=True)
             with gui.add_folder("Presets", expand_by_default=False):
                 self.preset_choice = gui.add_dropdown(
@@ -128,6 +132,14 @@ class Panel:
         @self.loop.on_update
         def _(event: Any) -> None:
             s.set_loop(bool(self.loop.value))
+
+        @self.show_robot.on_update
+        def _(event: Any) -> None:
+            s.set_view(robot=bool(self.show_robot.value))
+
+        @self.show_markers.on_update
+        def _(event: Any) -> None:
+            s.set_view(markers=bool(self.show_markers.value))
 
         @self.preset_apply.on_click
         def _(event: Any) -> None:

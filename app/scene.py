@@ -224,7 +224,7 @@ class PlanScene:
         self._poser = UrdfPoser(self._urdf)
         s.add_frame(self._n("/footprints"), show_axes=False)
         s.add_frame(self._n("/traces"), show_axes=False)
-        s.add_frame(self._n("/current"), show_axes=False)
+        self._current_frame = s.add_frame(self._n("/current"), show_axes=False)
         self._nodes: dict[str, Any] = {}
         height = max(float(robot.stand_com_height or 0.2), 0.05)
         self._marker_radius = 0.02 * height / 0.2 * 0.35
@@ -274,6 +274,14 @@ class PlanScene:
         with self._lock:
             with self.target.atomic():
                 self._update_frame(t)
+
+    def set_visible(self, *, robot: bool | None = None, markers: bool | None = None) -> None:
+        """Show or hide the robot (to see the markers inside it) and the current-time markers."""
+        with self._lock:
+            if robot is not None:
+                self._base.visible = bool(robot)
+            if markers is not None:
+                self._current_frame.visible = bool(markers)
 
     def remove(self) -> None:
         """Remove every node this scene added."""

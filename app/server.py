@@ -28,7 +28,7 @@ from robots.errors import RobotError
 
 from .playback import Ticker
 from .resources import builtin_presets, help_topics
-from .session import Session, limit_uploads, robot_height
+from .session import Session, camera_pose, limit_uploads, robot_height
 from .worker import PlanningPool
 
 
@@ -59,9 +59,9 @@ class DesignerServer:
         s.gui.configure_theme(control_width="large", dark_mode=False, show_share_button=False,
                               brand_color=(40, 110, 220))
         s.scene.set_up_direction("+z")
-        h = robot_height(self.load_robot(self.default_robot))
-        s.initial_camera.position = (1.6 * h, -2.4 * h, 1.3 * h)
-        s.initial_camera.look_at = (0.0, 0.0, 0.4 * h)
+        look, position = camera_pose(robot_height(self.load_robot(self.default_robot)))
+        s.initial_camera.position = position
+        s.initial_camera.look_at = look
         if self.shared:
             self.sessions[0] = Session(self, s, key=0, robot_label=self.default_robot, planner=planner)
         else:

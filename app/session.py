@@ -304,6 +304,7 @@ class Session:
             self.scene.remove()
             self.robot, self.robot_label = robot, label
             self.scene = PlanScene(self.target, robot)
+            self.scene.set_visible(robot=bool(self.panel.show_robot.value), markers=bool(self.panel.show_markers.value))
             self.panel.plots.robot = robot
             self.plan = None
             new_defaults = self._defaults(self.spec, robot)
@@ -341,6 +342,10 @@ class Session:
             self.playback.seek(t)
             self.scene.set_time(self.playback.time)
             self.panel.plots.set_time(self.playback.time)
+
+    def set_view(self, *, robot: bool | None = None, markers: bool | None = None) -> None:
+        with self._lock:
+            self.scene.set_visible(robot=robot, markers=markers)
 
     def set_speed(self, speed: float) -> None:
         with self._lock:
@@ -546,8 +551,7 @@ class Session:
         if plan is not None and plan.n:
             com = np.asarray(plan.com)
             x_mid = float(0.5 * (com[:, 0].min() + com[:, 0].max()))
-        look = (x_mid, 0.0, 0.4 * h)
-        pos = (x_mid + 1.6 * h, -2.4 * h, 1.3 * h)
+        look, pos = camera_pose(h, x_mid)
         for c in self._clients():
             try:
                 c.camera.look_at = look
@@ -584,6 +588,12 @@ def limit_uploads(owner: Any, max_bytes: int) -> None:
         conn.register_handler(_messages.FileTransferStartUpload, refuse)
     except Exception:    # a viser without these internals: the size is still checked after the upload
         pass
+
+
+def camera_pose(height: float, x_mid: float = 0.0) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+    """Look-at point and camera position [m] that frame a robot of ``height`` [m] walking around ``x_mid``."""
+    look = (x_mid, 0.0, 0.3 * height)
+    return look, (x_mid + 0.9 * height, -1.9 * height, 0.3 * height + 0.8 * height)
 
 
 def robot_height(robot: Any) -> float:

@@ -15,7 +15,9 @@ the paper's summary).  Then, repeatedly (the *second loop*):
    *all* samples at once (the paper's *first loop*, here one banded linear
    system, :func:`rectification`);
 6. ``X_g ← X_g + e_g`` (Eq. 16);
-7. stop when ``max |e_g|`` is below the tolerance.
+7. stop when ``max |e_g|`` is below the tolerance (an iterate whose ZMP
+   error exceeds ``DIVERGED`` times the first one and ``DIVERGED_FLOOR`` is
+   dropped and the loop stops: the result says so).
 
 Eq. 15, as implemented (the paper's reading)
 --------------------------------------------
@@ -72,20 +74,19 @@ def tridiag_gram(lo: np.ndarray, di: np.ndarray, up: np.ndarray, w: np.ndarray) 
     """Upper band storage (3, m) of ``Tᵀ diag(w) T`` for the tridiagonal T (row t: lo_t, di_t, up_t).
 
     Row t of T has ``lo_t`` at column t−1, ``di_t`` at t and ``up_t`` at t+1
-    (entries outside 0 … m−1 dropped).
+    (entries outside 0 … m−1 dropped, i.e. ``lo_0`` and ``up_{m−1}`` unused):
+
+        M[j, j]   = w_{j−1} up_{j−1}² + w_j di_j² + w_{j+1} lo_{j+1}²
+        M[j, j+1] = w_j di_j up_j + w_{j+1} lo_{j+1} di_{j+1}
+        M[j, j+2] = w_{j+1} lo_{j+1} up_{j+1}
     """
     m = di.size
     ab = np.zeros((3, m))
-    vals = {-1: lo, 0: di, 1: up}
-    r = np.arange(m)
-    for a in (-1, 0, 1):
-        for b in (-1, 0, 1):
-            if b < a:
-                continue
-            i, j = r + a, r + b
-            ok = (i >= 0) & (j < m)
-            contrib = w[ok] * vals[a][ok] * vals[b][ok]
-            np.add.at(ab, (2 + i[ok] - j[ok], j[ok]), contrib)
+    ab[2] = w * di * di
+    ab[2, 1:] += (w * up * up)[:-1]
+    ab[2, :-1] += (w * lo * lo)[1:]
+    ab[1, 1:] = (w * di * up)[:-1] + (w * lo * di)[1:]
+    ab[0, 2:] = (w * lo * up)[1:-1]
     return ab
 
 
@@ -321,7 +322,7 @@ def base_rotations(heading: np.ndarray) -> np.ndarray:
 
 
 def shortfall_warnings(shortfall: dict[str, np.ndarray], t: np.ndarray, *, floor: float = 1e-4) -> list[str]:
-    """Words for frames where a leg could not reach its sole target (stretched knee, Eq. 21)."""
+    """Words for frames where the IK left a leg short of its sole target (``shortfall`` per leg (N,) [m])."""
     out = []
     for side, s in shortfall.items():
         s = np.asarray(s, dtype=float)
@@ -329,7 +330,8 @@ def shortfall_warnings(shortfall: dict[str, np.ndarray], t: np.ndarray, *, floor
         if not bad.any():
             continue
         i = int(np.argmax(s))
-        out.append(f"{side} leg cannot reach its sole target (knee stretched, Eq. 21) for {bad.sum()} frames "
+        out.append(f"{side} leg cannot reach its sole target (stretched knee, Eq. 21, or a pose its joints cannot "
+                   f"take) for {bad.sum()} frames "
                    f"between t={t[bad][0]:.2f} s and t={t[bad][-1]:.2f} s; worst {s[i] * 1000:.1f} mm short "
                    f"at t={t[i]:.2f} s — lower com_height or shorten step_length")
     return out

@@ -30,12 +30,17 @@ Single support
 --------------
 The support leg's shank and thigh follow Eq. 29 from the state the double
 support produced to the landing posture of the chosen Table 3 row (see
-:mod:`planners.final_states`); the lateral lean follows the robot's own
-lateral pendulum (Eq. 25 with the apex chosen so that the double support's
-pendulum has the length ``pendulum_length_ratio`` × the centre-of-mass
-height), joined to the double support's state by a cubic.  The swing sole
+:mod:`planners.final_states`), with the support knee flexed by ``knee_bend``
+at touch-down; the lateral lean is the robot's own lateral pendulum with no
+ankle torque (Eq. 25's law, linearised at the crouched stance), free from
+the state the double support produced — since every double support
+mirrors the state it receives, the steps repeat.  The first step leaves the
+mid-step lean of the weight shift by a quintic ending on Eq. 25's orbit
+(apex chosen so that the double support's pendulum has the length
+``pendulum_length_ratio`` × the centre-of-mass height), the last one returns
+to it.  The swing sole
 travels flat from its footprint to the next one with zero speed at lift-off
-and touch-down (progress 3s² − 2s³, lift ``swing_height`` · (1 − cos 2πs)/2:
+and touch-down (progress 6s² − 8s³ + 3s⁴, no acceleration at touch-down; lift ``swing_height`` · (1 − cos 2πs)/2:
 it leaves the floor at once, which the hip moving away needs), its leg by
 inverse kinematics — there is no impulsive landing: joint speeds are
 continuous at every touch-down (Fig. 25's shock absorption).  Both knees
@@ -92,7 +97,7 @@ PARAMS: tuple[Param, ...] = (
 def swing_path(p0: np.ndarray, p1: np.ndarray, height: float, s: np.ndarray) -> np.ndarray:
     """Swing sole centre ``(M, 3)`` from ``p0`` to ``p1`` (floor points) at phases ``s`` ∈ [0, 1]."""
     s = np.clip(np.asarray(s, dtype=float), 0.0, 1.0)
-    prog = s * s * (3.0 - 2.0 * s)
+    prog = s * s * (6.0 - 8.0 * s + 3.0 * s * s)
     out = p0[None, :] + (p1 - p0)[None, :] * prog[:, None]
     out[:, 2] = height * 0.5 * (1.0 - np.cos(2.0 * math.pi * s))
     return out
@@ -254,6 +259,7 @@ def run(robot: Any, params: dict[str, Any], ctx: PlanContext) -> Motion:
     footsteps: list[Footstep] = []
     segments: list[Segment] = []
     ds_info: list[dict[str, Any]] = []
+    warnings: list[str] = []
     steps_info: list[dict[str, Any]] = []
     state = None          # (θ1, θ2, θ̇1, θ̇2, φ1, φ̇1) of the support leg at the start of a single support
     pi = 1
@@ -262,7 +268,7 @@ def run(robot: Any, params: dict[str, Any], ctx: PlanContext) -> Motion:
         sup, sw = sides[k], other(sides[k])
         ph = phases[pi]
         tau = t[idx[pi]] - ph.t0
-        tt = np.concatenate([tau, [T_s]])
+        tt = np.concatenate([tau, [T_s - 1e-4, T_s]])
         pr = prints[sup]
         fwd, lft = _frame(pr)
         last = k == n - 1
@@ -304,15 +310,16 @@ def run(robot: Any, params: dict[str, Any], ctx: PlanContext) -> Motion:
         R_w, _ = sole_pose(np.full(tt.size, src.x), np.full(tt.size, src.y), np.full(tt.size, pr.yaw))
         ik = leg_ik(robot, sw, base, path, R_w)
         q[:, list(legs[sw].columns.values())] = _reorder(ik.q, legs[sw], robot)
-        if float(ik.shortfall.max()) > 1e-4:
-            import os
-            if os.environ.get("DSDBG"): print("short", k, np.round(tt[ik.shortfall > 1e-5], 3), ik.shortfall.max())
+        if float(ik.shortfall.max()) > 5e-4:
             raise InfeasiblePlanError(f"step {k + 1}: the swing foot is {ik.shortfall.max() * 1000:.1f} mm out of reach; "
-                                      "lower swing_height or choose a shorter final_state")
+                                      "raise knee_bend, lower swing_height or choose a shorter final_state")
+        if float(ik.shortfall.max()) > 1e-5:
+            warnings.append(f"step {k + 1}: the swing leg is stretched, its foot {ik.shortfall.max() * 1000:.2f} mm "
+                            "short of its path; raise knee_bend to avoid it")
         base = base_on_support(robot, q, sup, R_s, p_s)
         zref = _zmp_ankle(pr, tau.size)
-        segments.append(Segment(sup, base[:-1], q[:-1], zref, {"phi1_deg": np.degrees(phi1[:-1]),
-                                                               "theta1_deg": np.degrees(th12[:-1, 0])}))
+        segments.append(Segment(sup, base[:-2], q[:-2], zref, {"phi1_deg": np.degrees(phi1[:-2]),
+                                                               "theta1_deg": np.degrees(th12[:-2, 0])}))
         steps_info.append({"step": k + 1, "support": sup, "apex_lean_deg": math.degrees(apex),
                            "step_length_m": float((land_xy - np.array([pr.x, pr.y])) @ fwd[:2])})
         footsteps.append(Footstep(sw, src.x, src.y, src.yaw, on_time[sw], ph.t0))
@@ -324,50 +331,34 @@ def run(robot: Any, params: dict[str, Any], ctx: PlanContext) -> Motion:
         # double support: the waist as a single-link pendulum on the hull of both feet
         ph = phases[pi]
         tau = t[idx[pi]] - ph.t0
-        end_b, vel_b = _waist_state(base, dt_fd=tt[-1] - tt[-2])
+        end_b, vel_b = _waist_state(base, dt_fd=1e-4)
         mid = 0.5 * (np.array([pr.x, pr.y]) + land_xy)
         rel = end_b[:2] - mid
         d_lat = float(rel @ lft[:2]) * side_sign(sup)          # towards the old support: positive
         v_lat = -float(vel_b[:2] @ lft[:2]) * side_sign(sup)    # towards the new support: positive
-        w2 = solve_lateral_length(d_lat, v_lat, T_d)
         x0, v0 = float(rel @ fwd[:2]), float(vel_b[:2] @ fwd[:2])
-        c_x = pivot_for_speed(x0, v0, w2, v_required, T_d)
-        heel, toe = -0.5 * robot.sole_length - 0.5 * S_row, 0.5 * robot.sole_length + 0.5 * S_row
-        clamped = not heel <= c_x <= toe
-        c_x = min(max(c_x, heel), toe)
+        ctxds = DSContext(robot, legs, sup, sw, pr, land_xy, mid, fwd, lft, end_b, vel_b, x0, v0, d_lat, v_lat,
+                           T_d, v_required, bend, S_row)
+        target = np.array(phib_state[:2])                    # the designed start of the next single support
+        w2, c_y, miss = solve_double_support(ctxds, target, 0.5 * (tread + robot.sole_width))
+        if miss > 1e-3:
+            warnings.append(f"double support {k + 1}: the next single support starts {miss:.3g} rad (rad/s) off its "
+                            "lateral state; change double_support_ratio or pendulum_length_ratio")
         te = np.concatenate([tau, [T_d - 1e-4, T_d]])
-        xs, vxs, axs = hull_pendulum(x0, v0, w2, c_x, te)
-        ys, vys, ays = hull_pendulum(-d_lat, v_lat, w2, 0.0, te)
-        # height: Eq. 29 to the height at which the front leg has the knee of the next single support
-        z1, vz1 = _ds_end_height(legs[sw], legs[sup], land_xy, np.array([pr.x, pr.y]), mid, fwd, float(xs[-1]),
-                                 float(vxs[-1]), bend)
-        # keep the whole cubic inside both legs' reach (with margin): lower the end height if needed
-        hip_off = legs[sw].ankle_height - float(legs[sw].hip[2])
-        dxf = xs - float((land_xy - mid) @ fwd[:2])
-        dxr = xs - float((np.array([pr.x, pr.y]) - mid) @ fwd[:2])
-        env = np.minimum(np.sqrt(np.maximum(knee_distance(legs[sw], 0.5 * bend) ** 2 - dxf ** 2, 1e-12)),
-                         np.sqrt(np.maximum(knee_distance(legs[sup], bend) ** 2 - dxr ** 2, 1e-12))) + hip_off
-        z1 = min(z1, float(env[-1]))
-        for _ in range(30):
-            zs = cubic(end_b[2], vel_b[2], z1, vz1, T_d, te)[0].ravel()
-            excess = float(np.max(zs - env))
-            if excess <= 0:
-                break
-            z1 -= excess + 2e-4
-        pos = mid[None, :] + xs[:, None] * fwd[None, :2] - side_sign(sup) * ys[:, None] * lft[None, :2]
-        pel = np.column_stack([pos, zs])
-        b = base_pose(pel, yaw=np.full(te.size, pr.yaw))
-        soles = {sup: sole_pose(np.full(te.size, pr.x), np.full(te.size, pr.y), np.full(te.size, pr.yaw)),
-                 sw: sole_pose(np.full(te.size, land_xy[0]), np.full(te.size, land_xy[1]), np.full(te.size, pr.yaw))}
-        q_ds, short = double_support_joints(robot, b, soles)
+        tr = ctxds.trajectory(w2, c_y, te)
+        xs, vxs, axs, ys, ays, c_x, clamped = tr["x"], tr["vx"], tr["ax"], tr["y"], tr["ay"], tr["c_x"], tr["clamped"]
+        b, q_ds, short = tr["base"], tr["q"], tr["short"]
         if short > 1e-4:
             raise InfeasiblePlanError(f"double support {k + 1}: a leg is {short * 1000:.1f} mm short; "
                                       "lower double_support_ratio or choose a shorter final_state")
         L_v = math.inf if abs(w2) < 1e-12 else g / w2
         ds_info.append({"after_step": k + 1, "pendulum_length_m": L_v, "pivot_forward_m": c_x, "pivot_clamped": clamped,
+                        "pivot_lateral_m": c_y, "state_miss": miss,
                         "speed_in_m_s": v0, "speed_out_m_s": float(vxs[-1]), "speed_required_m_s": v_required,
                         "lateral_in_m": d_lat, "lateral_speed_m_s": v_lat})
         zref = _hull_zmp(mid, fwd, lft, sup, xs[:-2], ys[:-2], axs[:-2], ays[:-2], com_h, g)
+        if not math.isfinite(L_v):
+            L_v = None
         segments.append(Segment("double", b[:-2], q_ds[:-2], zref, {}))
         state = _support_state(robot, legs[sw], sw, q_ds[-2:], 1e-4)
         pi += 1
@@ -384,7 +375,7 @@ def run(robot: Any, params: dict[str, Any], ctx: PlanContext) -> Motion:
     if n >= 5:
         k0 = 2 * 2 + 1
         info["cycle_s"] = [phases[k0].t0, phases[k0].t0 + 2 * T]
-    motion = assemble(robot, dt, [start] + segments + [stop], footsteps, info)
+    motion = assemble(robot, dt, [start] + segments + [stop], footsteps, info, warnings)
     motion.support[boundary] = "double"            # lift-off and touch-down instants
     zsm = zmp_from_com(center_of_mass(robot, motion.base, motion.q), motion.dt)
     start_stop = np.zeros(motion.n, dtype=bool)
@@ -392,6 +383,107 @@ def run(robot: Any, params: dict[str, Any], ctx: PlanContext) -> Motion:
     start_stop[idx[-1]] = True
     motion.zmp_ref[start_stop] = zsm[start_stop]
     return motion
+
+
+class DSContext:
+    """One double support: the waist trajectory for a pendulum (ω², lateral pivot) and the state it leaves."""
+
+    def __init__(self, robot, legs, sup, sw, pr, land_xy, mid, fwd, lft, end_b, vel_b, x0, v0, d_lat, v_lat, T_d,
+                 v_required, bend, stance_, rear_pitch: float = 0.0):
+        self.__dict__.update(locals())
+        del self.__dict__["self"]
+
+    def trajectory(self, w2: float, c_y: float, te: np.ndarray, solve: bool = True) -> dict[str, Any]:
+        robot, legs, sup, sw, pr = self.robot, self.legs, self.sup, self.sw, self.pr
+        T_d = self.T_d
+        c_x = pivot_for_speed(self.x0, self.v0, w2, self.v_required, T_d)
+        heel, toe = -0.5 * robot.sole_length - 0.5 * self.stance_, 0.5 * robot.sole_length + 0.5 * self.stance_
+        clamped = not heel <= c_x <= toe
+        c_x = min(max(c_x, heel), toe)
+        xs, vxs, axs = hull_pendulum(self.x0, self.v0, w2, c_x, te)
+        ys, vys, ays = hull_pendulum(-self.d_lat, self.v_lat, w2, c_y, te)
+        # height: Eq. 29 to the height at which the front leg has the knee of the next single support
+        tx = np.linspace(0.0, T_d, 31)          # a fixed grid, so that every call finds the same end height
+        xe, vxe, _ = hull_pendulum(self.x0, self.v0, w2, c_x, tx)
+        z1, vz1 = _ds_end_height(legs[sw], legs[sup], self.land_xy, np.array([pr.x, pr.y]), self.mid, self.fwd,
+                                 float(xe[-1]), float(vxe[-1]), self.bend)
+        # keep the whole cubic inside both legs' reach (with margin): lower the end height if needed
+        hip_off = legs[sw].ankle_height - float(legs[sw].hip[2])
+        dxf = xe - float((self.land_xy - self.mid) @ self.fwd[:2])
+        # a rear sole on its toe (strategy IV) lifts and advances the rear ankle
+        half, b_ = 0.5 * self.robot.sole_length, self.rear_pitch
+        ha = legs[sup].ankle_height
+        rear_dx = half * (1 - math.cos(b_)) + ha * math.sin(b_)
+        rear_dz = half * math.sin(b_) + ha * (math.cos(b_) - 1)
+        rear_ankle = np.array([pr.x, pr.y]) + self.fwd[:2] * rear_dx
+        dxr = xe - float((rear_ankle - self.mid) @ self.fwd[:2])
+        env = np.minimum(np.sqrt(np.maximum(knee_distance(legs[sw], 0.5 * self.bend) ** 2 - dxf ** 2, 1e-12)),
+                         np.sqrt(np.maximum(knee_distance(legs[sup], self.bend) ** 2 - dxr ** 2, 1e-12)) + rear_dz) + hip_off
+        z1 = min(z1, float(env[-1]))
+        later = tx >= 0.3 * T_d            # the start is the single support's end, reachable by construction
+        for _ in range(30):
+            ze = cubic(self.end_b[2], self.vel_b[2], z1, vz1, T_d, tx)[0].ravel()
+            excess = float(np.max((ze - env)[later]))
+            if excess <= 0:
+                break
+            z1 -= excess + 2e-4
+        zs = cubic(self.end_b[2], self.vel_b[2], z1, vz1, T_d, te)[0].ravel()
+        pos = self.mid[None, :] + xs[:, None] * self.fwd[None, :2] - side_sign(sup) * ys[:, None] * self.lft[None, :2]
+        b = base_pose(np.column_stack([pos, zs]), yaw=np.full(te.size, pr.yaw))
+        if not solve:
+            return {"base": b}
+        q, short = self._ik(b)
+        return {"x": xs, "vx": vxs, "ax": axs, "y": ys, "ay": ays, "c_x": c_x, "clamped": clamped, "base": b, "q": q,
+                "short": short}
+
+    def _ik(self, b: np.ndarray) -> tuple[np.ndarray, float]:
+        n, pr = b.shape[0], self.pr
+        soles = {self.sup: sole_pose(np.full(n, pr.x), np.full(n, pr.y), np.full(n, pr.yaw), np.full(n, self.rear_pitch),
+                                     0.5 * self.robot.sole_length),
+                 self.sw: sole_pose(np.full(n, self.land_xy[0]), np.full(n, self.land_xy[1]), np.full(n, pr.yaw))}
+        return double_support_joints(self.robot, b, soles)
+
+    def end_states(self, unknowns: np.ndarray) -> np.ndarray:
+        """(φ1, φ̇1) of the next support leg at the end of the double support, for each row (ω², pivot) — one IK."""
+        te = np.array([self.T_d - 1e-4, self.T_d])
+        b = np.concatenate([self.trajectory(float(w2), float(cy), te, solve=False)["base"] for w2, cy in unknowns])
+        q, _ = self._ik(b)
+        out = []
+        for k in range(len(unknowns)):
+            st = _support_state(self.robot, self.legs[self.sw], self.sw, q[2 * k:2 * k + 2], 1e-4)
+            out.append([st[4], st[5]])
+        return np.array(out)
+
+
+def solve_double_support(ds: "DSContext", target: np.ndarray, half_width: float) -> tuple[float, float, float]:
+    """(ω², lateral pivot, residual) so that the double support ends at ``target`` = (φ1, φ̇1) of the next support.
+
+    Damped Newton from the symmetric solution, the pivot kept within ``half_width`` [m] of the centre and ω²
+    below the first zero of the hanging pendulum; the best iterate is returned with its residual [rad, rad/s].
+    """
+    w2_max_neg = -(0.9 * math.pi / ds.T_d) ** 2
+    try:
+        w2_0 = solve_lateral_length(ds.d_lat, ds.v_lat, ds.T_d)
+    except ValueError:
+        w2_0 = 0.0
+    u = np.array([min(max(w2_0, w2_max_neg), 400.0), 0.0])
+    best, best_res = u.copy(), math.inf
+    for _ in range(10):
+        h = np.array([1e-3 * max(1.0, abs(u[0])), 1e-6])
+        ends = ds.end_states(np.stack([u, u + [h[0], 0.0], u + [0.0, h[1]]])) - target
+        res = ends[0]
+        size = float(np.max(np.abs(res)))
+        if size < best_res:
+            best, best_res = u.copy(), size
+        if size < 1e-7:
+            break
+        step = np.linalg.lstsq((ends[1:] - res).T / h, -res, rcond=None)[0]
+        step[0] = float(np.clip(step[0], -0.5 * max(10.0, abs(u[0])), 0.5 * max(10.0, abs(u[0]))))
+        step[1] = float(np.clip(step[1], -0.01, 0.01))
+        u = u + step
+        u[0] = min(max(u[0], w2_max_neg), 400.0)
+        u[1] = min(max(u[1], -half_width), half_width)
+    return float(best[0]), float(best[1]), best_res
 
 
 def crouch_shift(robot: Any, legs, print_: Footprint, sup: str, tau: np.ndarray, duration: float,

@@ -21,7 +21,9 @@ package, so every planner is judged by the same code:
 
 Warnings, in words: the ZMP outside the support polygon (when, by how much),
 joints beyond their range or speed limit (which, when, value against limit),
-and whatever the planner reported (unreachable targets, stretched knees).
+soles the joints do not bring to their planned place (unreachable targets,
+stretched knees; also the metric ``sole_error_max_m``), and whatever the
+planner reported.
 """
 from __future__ import annotations
 
@@ -31,7 +33,7 @@ import numpy as np
 
 from robots.dynamics import energy, inverse_dynamics
 from robots.indices import knee_angle_deg, knee_stretch_index, knee_torque_index
-from robots.kinematics import center_of_mass
+from robots.kinematics import center_of_mass, frame_poses
 from robots.zmp import multibody_zmp, zmp_from_com
 
 from .errors import PlannerError
@@ -40,6 +42,7 @@ from .support_polygon import intervals, support_margin
 
 SIDES = ("left", "right")
 ZMP_TOLERANCE = 1e-4      # [m] the ZMP may touch the polygon's edge by this much before a warning
+SOLE_TOLERANCE = 1e-3     # [m] a sole farther than this from its planned place is reported
 MAX_REPORTS = 4           # intervals reported per kind of violation; the rest are counted
 
 
@@ -112,6 +115,27 @@ def joint_warnings(robot: Any, t: np.ndarray, q: np.ndarray, qdot: np.ndarray) -
             if len(runs) > MAX_REPORTS:
                 out.append(f"{name} faster than its limit in {len(runs) - MAX_REPORTS} more intervals")
     return out
+
+
+def sole_warnings(robot: Any, t: np.ndarray, base: np.ndarray, q: np.ndarray,
+                  feet: dict[str, np.ndarray]) -> tuple[list[str], float]:
+    """Words for soles that the joint trajectory does not bring to their planned place (unreachable
+    targets: a stretched knee, Eq. 21), and the largest such distance [m]."""
+    out = []
+    worst = 0.0
+    for side in SIDES:
+        _, p = frame_poses(robot, [robot.legs[side].frame_id], base, q)
+        miss = np.linalg.norm(p[:, 0] - feet[side][:, :3], axis=1)
+        worst = max(worst, float(miss.max()))
+        runs = intervals(miss > SOLE_TOLERANCE)
+        for i0, i1 in runs[:MAX_REPORTS]:
+            k = i0 + int(np.argmax(miss[i0:i1 + 1]))
+            out.append(f"{side} sole off its planned place {_fmt_interval(t, i0, i1)}, by up to {miss[k] * 1000:.1f} mm "
+                       f"at t={t[k]:.2f} s: the target is out of the leg's reach (stretched knee, Eq. 21) or asks "
+                       f"for a pose its joints cannot take; lower com_height, shorten step_length or turn less")
+        if len(runs) > MAX_REPORTS:
+            out.append(f"{side} sole off its planned place in {len(runs) - MAX_REPORTS} more intervals")
+    return out, worst
 
 
 def _check_motion(robot: Any, motion: Motion) -> None:
@@ -197,7 +221,9 @@ def evaluate(robot: Any, motion: Motion, *, planner: str, params: dict[str, Any]
         series.setdefault(name, np.asarray(values, dtype=float))
     info = dict(motion.info)
     info.setdefault("cycle_s", [t0, t1])
-    warnings = list(motion.warnings) + zmp_warnings(t, margin, support) + joint_warnings(robot, t, q, qdot)
+    soles, sole_miss = sole_warnings(robot, t, base, q, feet)
+    metrics["sole_error_max_m"] = sole_miss
+    warnings = list(motion.warnings) + zmp_warnings(t, margin, support) + joint_warnings(robot, t, q, qdot) + soles
     return GaitPlan(
         robot=robot.name, planner=planner, params=dict(params), dt=dt, t=t, com=com, zmp_ref=zmp_ref, zmp=zmp,
         base=base, feet=feet, support=support, joint_names=tuple(robot.joint_names), q=q, warnings=warnings,

@@ -147,7 +147,9 @@ class Footsteps:
     [rad]; ``support`` (N,) of "left" | "right" | "double".  ``prints`` are the
     footprints in straight coordinates, ``footsteps`` the same in the world
     (:class:`planners.gait.Footstep`), ``phases`` the support phases,
-    ``mid_single`` the time of the middle of each single support (n,).
+    ``mid_single`` the time of the middle of each single support (n,);
+    ``swing_progress`` side → (N,) the phase φ ∈ [0, 1] of that foot's swing
+    (0 while it stands).
     """
 
     dt: float
@@ -244,9 +246,9 @@ def plan_footsteps(*, n_steps: int, step_length: float, step_period: float, doub
         raise ParamError(f"tread={tread:g}: expected the lateral distance between the soles, > 0 m")
     if first_support not in SIDES:
         raise ParamError(f"first_support={first_support!r}: expected 'left' or 'right'")
-    if dt > step_period * (1.0 - double_support_ratio) / 4:
-        raise ParamError(f"dt={dt:g} s is too coarse for a single support of "
-                         f"{step_period * (1 - double_support_ratio):g} s; use dt ≤ {step_period * (1 - double_support_ratio) / 4:.3g} s")
+    single = step_period * (1.0 - double_support_ratio)
+    if dt > single / 4:
+        raise ParamError(f"dt={dt:g} s is too coarse for a single support of {single:g} s; use dt ≤ {single / 4:.3g} s")
     T = float(step_period)
     t_ss = (1.0 - double_support_ratio) * T
     t_ds = double_support_ratio * T
@@ -260,7 +262,8 @@ def plan_footsteps(*, n_steps: int, step_length: float, step_period: float, doub
     sign = 1.0 if first_support == "left" else -1.0
     half = 0.5 * tread
     sides = {+1.0: "left", -1.0: "right"}
-    prints_uy: list[tuple[int, str, float, float]] = [(-1, sides[-sign], 0.0, -sign * half), (0, sides[sign], 0.0, sign * half)]
+    prints_uy: list[tuple[int, str, float, float]] = [(-1, sides[-sign], 0.0, -sign * half),
+                                                      (0, sides[sign], 0.0, sign * half)]
     for k in range(1, n):
         y = sign * half * (-1.0) ** k
         prints_uy.append((k, sides[np.sign(y)], float(k), y))

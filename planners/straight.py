@@ -2,40 +2,50 @@
 
 It starts from the conventional walk (:mod:`planners.sway`: the sway
 compensation trajectory at constant height) and runs the convergent
-calculation with the paper's modified step 4 (Sec. IV), per sample of the
-support leg (single support: the support foot; double support: the foot
-nearer the reference ZMP):
+calculation (:func:`planners.convergent.converge`) with the paper's modified
+step 4 (Sec. IV).  Per sample, with the *support leg* the support foot in
+single support and the foot nearer the reference ZMP in double support:
 
-* **knee bent** (paper's knee angle below 180° − ``KNEE_STRAIGHT_DEG``; both
-  legs are checked, since a swing leg reaching out straight before
-  touch-down degenerates the ZMP control as much as a straight support leg):
-  ``e_g ← e_g + ΔP_min``.  ΔP_min is the best of the candidate COG moves on a
-  small circle of radius ``probe_radius`` around the current COG in the
-  vertical plane of the walking direction (Fig. 6), plus "stay" (so the
-  search stops at the optimum, note A4): for each candidate the support leg
-  is solved again with the waist moved by it (``robots.ik.leg_ik``) and the
-  chosen index — KSI (Eq. 17) with the reference ZMP, or KTI (Eq. 18) — is
-  evaluated; a candidate that leaves the leg short of its sole target counts
-  as infinitely bad.
+* **knee bent** — both knees below 180° − ``KNEE_STRAIGHT_DEG`` and the legs
+  reaching their soles, in single support: ``e_g ← e_g + ΔP_min``.  ΔP_min
+  is the best of the candidate COG moves ``probe_radius (cos φ t̂, sin φ ẑ)``,
+  φ = 2πj/8, in the vertical plane of the walking direction (Fig. 6), or no
+  move (so the search stops at the optimum, planner-math note A4).  The
+  index minimised is KSI (Eq. 17, with the reference ZMP) or KTI (Eq. 18)
+  of the support leg solved again for the moved waist; a candidate that
+  leaves the leg short of its sole is never chosen.  ``probe="circle"``
+  evaluates every candidate (the paper's search); ``probe="linear"`` (the
+  default) takes the index's gradient from two probes and picks the same
+  candidate while the index is smooth over the circle.  Both legs are
+  checked because a swing leg reaching out straight degenerates the ZMP
+  control just as a straight support leg does.
 * **knee straight** and ``|e_zmp| > e_th``: the waist is lowered by ``ΔH``
   (``e_z ← e_z − ΔH``).
 
-The vertical part (and the horizontal part of ΔP_min) goes through the
-smoothing of Eq. 19, ``min Σ (e_t − target_t)² + k ((D (e + X))_t / 2)²``
+The vertical targets (ΔP_min's z and −ΔH) go through Eq. 19 as printed,
+``min Σ (e_t − target_t)² + k ((D (e + X))_t / 2)²``
 (:func:`planners.convergent.smooth_toward`), with ``k = (height_smoothing /
 Δt)⁴`` so that the smoothing spans about ``height_smoothing`` seconds at any
-Δt (Eq. 19's first term, unlike Eq. 15's, is not normalised, so reusing Eq.
-15's ``k`` would not smooth).  The horizontal ZMP error is rectified by Eq. 15
-as in :mod:`planners.convergent`.
+Δt (Eq. 19's first term, unlike Eq. 15's, is not normalised, so Eq. 15's
+``k`` would not smooth); ΔP_min's horizontal part is smoothed alike, on the
+move alone.  The horizontal ZMP error is rectified by Eq. 15.
 
-Step 2 (IK) uses the approximated IK of Eq. 21 (``robots.ik``: the knee is
-set straight when the hip–ankle distance exceeds the leg) and bounds the
-knee's angular acceleration by ``knee_acc_max``: where the stance knee's
-second difference exceeds the bound, the knee trajectory is projected onto
-the bound (cyclic projections onto ``|q_{t+1} − 2q_t + q_{t−1}| ≤ a Δt²``)
-and the waist height is changed so that the leg has the bounded knee angle
-(the cosine rule of Eq. 20 with the robot's thigh and shank, solved for the
-waist height over the fixed ankle); then the legs are solved again.
+Step 2 (IK).  The legs are solved by ``robots.ik`` with the approximated IK of
+Eq. 21 (a straight knee when the hip–ankle distance exceeds the leg).  Before
+that the waist is kept low enough that a standing knee keeps
+``STANCE_KNEE_MIN_DEG`` and a swinging knee ``SWING_KNEE_MIN_DEG`` of
+flexion (:func:`reach_heights`, spread smoothly): the knee angle is a
+square-root function of the hip–ankle distance at the stretched pose, so
+touching the singular point itself makes the "huge angular velocity" the
+paper warns of, and on the HOAP-1 model even 300 rad/s² of knee
+acceleration at touch-down shifts the ZMP by centimetres.  The knee is
+therefore "about 180°" (178°), as in the paper's Fig. 11.  The paper's bound
+on the knee's angular acceleration (``knee_acc_max``) is applied after the
+IK: where a standing knee's second difference exceeds it, the knee
+trajectory is smoothed until it does not (:func:`bound_acceleration`) and the
+waist height follows from the cosine rule of Eq. 20 with the leg's thigh and
+shank; then the legs are solved again.  With the flexion margins above the
+default bound of 500 rad/s² is rarely reached.
 """
 from __future__ import annotations
 
@@ -50,7 +60,7 @@ from robots.rotations import quat_to_matrix, yaw_matrix
 from robots.zmp import multibody_zmp
 
 from .context import PlanContext
-from .convergent import WalkState, converge, shortfall_warnings, smooth_toward, solve_motion
+from .convergent import WalkState, converge, smooth_toward, solve_motion
 from .evaluate import support_leg
 from .gait import Motion
 from .params import Param
@@ -76,7 +86,8 @@ STRAIGHT_PARAMS: tuple[Param, ...] = (
           help="index minimised by the COG moves ΔP_min: Knee Stretch Index (Eq. 17) or Knee Torque Index (Eq. 18)"),
     Param("probe", "ΔP_min search", "linear", choices=("linear", "circle"),
           help="how ΔP_min is found on the circle of Fig. 6: every candidate solved (circle, the paper's search) "
-               "or the index gradient from two probes (linear, four times faster, the same choice for a smooth index)"),
+               "or the index gradient from two probes (linear: 3 evaluations instead of 9, the same choice "
+               "for a smooth index)"),
     Param("probe_radius", "Probe radius", 0.001, 0.0001, 0.01, 0.0001, "m",
           "radius of the circle of candidate COG moves around the current COG (Fig. 6)"),
     Param("height_smoothing", "Height smoothing", 0.1, 0.0, 1.0, 0.01, "s",
@@ -254,39 +265,51 @@ def reach_heights(robot: Any, base: np.ndarray, feet: dict[str, np.ndarray], sup
 # ΔP_min (Fig. 6).
 
 def candidate_index(robot: Any, state: WalkState, feet: dict[str, np.ndarray], zmp_ref: np.ndarray,
-                    move: np.ndarray, leg: np.ndarray, mask: np.ndarray, *, index: str, dt: float) -> np.ndarray:
-    """The ``index`` ("ksi" or "kti") of the support leg with the COG and waist moved by ``move (N,3)`` [m].
+                    moves: list[np.ndarray], leg: np.ndarray, mask: np.ndarray, *, index: str,
+                    dt: float) -> np.ndarray:
+    """The ``index`` ("ksi" or "kti") of the support leg with the COG and waist moved by each of ``moves``.
 
-    The support leg ``leg (N,)`` is solved again for the moved waist
-    (``robots.ik.leg_ik``); frames outside ``mask`` and frames where the leg
-    then falls short of its sole target get +inf.  KSI is evaluated on the
-    masked frames only; KTI needs the whole trajectory (it differentiates it).
+    ``moves``: M arrays (N,3) [m]; returns (M, N).  The support leg ``leg
+    (N,)`` is solved again for the moved waist (``robots.ik.leg_ik``); frames
+    outside ``mask`` and frames where the leg then falls short of its sole
+    target get +inf.  KSI is evaluated on the masked frames only, all moves in
+    one batch; KTI needs each moved trajectory whole (it differentiates it).
     """
     n = state.base.shape[0]
-    out = np.full(n, np.inf)
-    base_all = state.base.copy()
-    base_all[:, :3] += move
-    moved = np.any(move != 0.0)
+    m = len(moves)
+    out = np.full((m, n), np.inf)
     for side in SIDES:
         sel = mask & (leg == side)
         if not sel.any():
             continue
         geo = leg_geometry(robot, side)
         cols = list(geo.columns)
-        idx = np.flatnonzero(sel) if index == "ksi" else np.arange(n)
-        base = base_all[idx]
-        q = state.q[idx].copy()
-        short = state.shortfall.get(side, np.zeros(n))[idx]
-        if moved:
-            sol = leg_ik(robot, side, base, feet[side][idx, :3], yaw_matrix(feet[side][idx, 3]))
-            q[:, cols] = sol.q
-            short = sol.shortfall
-        if index == "kti":
-            v = knee_torque_index(robot, side, base, q, dt)
-        else:
-            v = knee_stretch_index(robot, side, base, q, zmp_ref[idx], state.com[idx] + move[idx])
-        v = np.where(short > 1e-9, np.inf, v) if moved else v
-        out[idx[sel[idx]]] = v[sel[idx]]
+        groups = [np.flatnonzero(sel)] * m if index == "ksi" else [np.arange(n)] * m
+        for j0 in range(m) if index == "kti" else [None]:
+            chosen = range(m) if j0 is None else [j0]
+            idx = np.concatenate([groups[j] for j in chosen])
+            mv = np.concatenate([moves[j][groups[j]] for j in chosen])
+            base = state.base[idx].copy()
+            base[:, :3] += mv
+            q = state.q[idx].copy()
+            short = state.shortfall.get(side, np.zeros(n))[idx].copy()
+            moved = np.any(mv != 0.0, axis=1)
+            if moved.any():
+                sol = leg_ik(robot, side, base[moved], feet[side][idx[moved], :3], yaw_matrix(feet[side][idx[moved], 3]))
+                q[np.ix_(moved, cols)] = sol.q
+                short[moved] = sol.shortfall
+            if index == "kti":
+                v = knee_torque_index(robot, side, base, q, dt)
+            else:
+                v = knee_stretch_index(robot, side, base, q, zmp_ref[idx], state.com[idx] + mv)
+            v = np.where(moved & (short > 1e-9), np.inf, v)
+            start = 0
+            for j in chosen:
+                k = groups[j].size
+                vals = v[start:start + k]
+                keep = sel[groups[j]]
+                out[j, groups[j][keep]] = vals[keep]
+                start += k
     return out
 
 
@@ -303,7 +326,7 @@ def probe_moves(robot: Any, state: WalkState, feet: dict[str, np.ndarray], zmp_r
     * ``"linear"``: the index is evaluated at the current COG and two probes
       (``+radius t̂``, ``+radius ẑ``); its gradient picks the candidate — the
       same choice as the circle while the index is smooth over the circle,
-      at a quarter of the cost.  A probe that leaves the leg short rules out
+      at a third of the cost.  A probe that leaves the leg short rules out
       the candidates in its half-plane.
 
     Unreachable candidates are never chosen.
@@ -317,12 +340,11 @@ def probe_moves(robot: Any, state: WalkState, feet: dict[str, np.ndarray], zmp_r
     phis = 2 * np.pi * np.arange(PROBES) / PROBES
     moves = [radius * (np.cos(p) * tdir + np.sin(p) * zdir) for p in phis]
     kw = dict(index=index, dt=dt)
-    stay = candidate_index(robot, state, feet, zmp_ref, np.zeros((n, 3)), leg, mask, **kw)
     if method == "circle":
-        values = np.stack([stay] + [candidate_index(robot, state, feet, zmp_ref, mv, leg, mask, **kw) for mv in moves])
+        values = candidate_index(robot, state, feet, zmp_ref, [np.zeros((n, 3))] + moves, leg, mask, **kw)
     elif method == "linear":
-        vt = candidate_index(robot, state, feet, zmp_ref, radius * tdir, leg, mask, **kw)
-        vz = candidate_index(robot, state, feet, zmp_ref, radius * zdir, leg, mask, **kw)
+        stay, vt, vz = candidate_index(robot, state, feet, zmp_ref, [np.zeros((n, 3)), radius * tdir,
+                                                                     radius * np.asarray(zdir)], leg, mask, **kw)
         live = np.isfinite(stay)
         ok_t, ok_z = np.isfinite(vt), np.isfinite(vz)
         base_v = np.where(live, stay, 0.0)
@@ -412,7 +434,7 @@ def run(robot: Any, params: dict[str, Any], ctx: PlanContext) -> Motion:
                    tolerance=float(params["tolerance"]), ctx=ctx, modify=modify, post=settle, adjust=adjust,
                    make_motion=lambda st: motion_of(start, st), label="straight-legged convergent calculation")
     state = res.state
-    warnings = reference_warnings(robot, start, params) + shortfall_warnings(state.shortfall, fs.t)
+    warnings = reference_warnings(robot, start, params)
     warnings += divergence_warnings(res)
     start_short = max(float(np.max(v)) for v in start.state.shortfall.values())
     if start_short > 1e-4:

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from .context import PlanContext
-from .convergent import ConvergenceResult, WalkState, base_rotations, converge, shortfall_warnings, solve_motion
+from .convergent import ConvergenceResult, WalkState, base_rotations, converge, solve_motion
 from .footsteps import Footsteps, footsteps_from_params
 from .gait import Motion
 from .params import SHARED, Param, shared
@@ -139,7 +139,7 @@ def run(robot: Any, params: dict[str, Any], ctx: PlanContext) -> Motion:
                    iterations=int(params["iterations"]), smoothness=float(params["smoothness"]),
                    tolerance=float(params["tolerance"]), ctx=ctx,
                    make_motion=lambda st: motion_of(start, st))
-    warnings = reference_warnings(robot, start, params) + shortfall_warnings(res.state.shortfall, start.footsteps.t)
+    warnings = reference_warnings(robot, start, params)
     warnings += divergence_warnings(res)
     if int(params["iterations"]) > 0 and not res.converged and not res.diverged:
         warnings.append(f"the convergent calculation stopped after {res.iterations_run} iterations with a COG "

@@ -33,24 +33,33 @@ Which reading is implemented
   (ω = 1/√A, T the step period, S the step length, w the tread) — the same
   value as the note's periodic closed form.
 * **Improvement on the note's caveat** (its start block let the ZMP leave the
-  first sole): each window is split at the single/double support boundaries,
-  so the ZMP is piecewise quadratic (still Eqs. 4–5 per piece), continuous
-  everywhere, and chosen by least squares to stay at the support-sole centre
-  in single support and to travel between the soles in double support;
-  only the two linear "moment" conditions that the dynamics impose are hard.
-  The start is an initial double support (the weight shift) and the stop a
-  final double support, so the ZMP never has to leave the support polygon
-  to start or stop the robot (for consistent parameters).
+  first sole by 14 mm): each window is split at the single/double support
+  boundaries (and double supports in two or three pieces), so the ZMP is
+  piecewise quadratic — still Eqs. 4–5 per piece — and continuous
+  everywhere.  The free coefficients are chosen by least squares: the ZMP
+  stays at the support-sole centre in single support and travels between
+  the soles in double support, with small penalties on its acceleration and
+  on jumps of its velocity; only the conditions the dynamics impose are
+  hard.  With the soles given, the ZMP is also *kept inside* them (single
+  support) or between their far edges along the line (double support),
+  ``EDGE_MARGIN`` from the edges: linear inequalities at six times per
+  segment, solved by a small primal active-set method.  The start is an
+  initial double support (the weight shift) from rest with the ZMP under
+  the COG and still, the stop a final double support to rest, so the ZMP
+  never has to leave the support polygon to start or stop the robot.
+  Where the sway width does not suit the other parameters the inequalities
+  cannot hold; the equality solution is kept and ``zmp_in_soles`` is False.
 
 Steady walking windows are solved once and repeated (mirror symmetry); the
 start (windows 0–2) and the stop (the last three) are each solved as one
-equality-constrained least-squares problem from rest to the periodic state
-and back to rest; walks of fewer than five steps are solved in one piece.
+problem from rest to the periodic state and back to rest; walks of fewer
+than five steps are solved in one piece.
 
 Turning is the coordinate transformation of Sec. II-A, applied afterwards
 (:class:`planners.footsteps.PathMap`): the trajectories are computed in
-straight coordinates ``(u, y)`` with the progress ``u`` in steps (x = S u) —
-the solution in ``u`` does not depend on ``S`` — and mapped to the world.
+straight coordinates ``(u, y)`` with the progress ``u`` in steps (x = S u;
+the sole limits and the ZMP-velocity penalty are taken in metres, so turning
+on the spot, S = 0, still has a progress) and mapped to the world.
 """
 from __future__ import annotations
 
@@ -241,6 +250,7 @@ class _Chain:
         self.g = np.zeros(self.n)
         self.in_rows: list[np.ndarray] = []
         self.in_rhs: list[float] = []
+        self.in_seg: list[int] = []
 
     def state(self, j: int, tau: float) -> tuple[np.ndarray, np.ndarray]:
         """Rows (4, n) and offsets (4,) of (u, u̇, y, ẏ) at local time τ of segment j."""
@@ -279,10 +289,11 @@ class _Chain:
                 self.eq_rows.append(r)
                 self.eq_rhs.append(float(v - o))
 
-    def le(self, row: np.ndarray, bound: float) -> None:
-        """Inequality ``row · z ≤ bound``."""
+    def le(self, row: np.ndarray, bound: float, segment: int) -> None:
+        """Inequality ``row · z ≤ bound`` on the unknowns of ``segment``."""
         self.in_rows.append(row)
         self.in_rhs.append(float(bound))
+        self.in_seg.append(segment)
 
     def add_limits(self, points: int = 6) -> None:
         """``limits[0] ≤ s(τ) ≤ limits[1]`` at ``points`` times of every segment that has limits."""
@@ -294,8 +305,8 @@ class _Chain:
             fresh = j == 0 or (sp.phase == "single" and self.specs[j - 1].phase != "single")
             for tau in np.linspace(0.0, sp.T, points)[(0 if fresh else 1):]:
                 r = self.s_row(j, float(tau))
-                self.le(r, sp.limits[1])
-                self.le(-r, -sp.limits[0])
+                self.le(r, sp.limits[1], j)
+                self.le(-r, -sp.limits[0], j)
 
     def ob(self, rows: np.ndarray, off: np.ndarray, value: np.ndarray, weight: float) -> None:
         rows = np.atleast_2d(rows)
@@ -348,7 +359,8 @@ class _Chain:
         K[:n, n:] = C.T
         K[n:, :n] = C
         rhs = np.concatenate([self.g, d])
-        bad = lambda x: not np.all(np.isfinite(x)) or np.abs(K @ x - rhs).max() > 1e-7 * (1.0 + np.abs(rhs).max())  # noqa: E731
+        tol = 1e-7 * (1.0 + np.abs(rhs).max())
+        bad = lambda x: not np.all(np.isfinite(x)) or np.abs(K @ x - rhs).max() > tol  # noqa: E731
         try:
             sol = np.linalg.solve(K, rhs)
         except np.linalg.LinAlgError:
@@ -380,7 +392,7 @@ class _Chain:
             return base, True
         G = np.array(self.in_rows)
         h = np.array(self.in_rhs)
-        per_seg = np.array([int(np.flatnonzero(r[:self.n])[0]) // 7 for r in G])
+        per_seg = np.array(self.in_seg)
         active: list[int] = []
         z = base
         tol = 1e-9
@@ -583,22 +595,31 @@ def sample_segments(segments: list[Segment], t: np.ndarray) -> tuple[np.ndarray,
     """COG position, velocity, acceleration and ZMP (each (N,2)) at times ``t`` [s].
 
     Times after the last segment hold its final state (the robot is at rest).
+    All samples at once: each takes the coefficients of its segment.
     """
     t = np.asarray(t, dtype=float)
     starts = np.array([s.t0 for s in segments])
     end = segments[-1].t0 + segments[-1].duration
     tc = np.clip(t, 0.0, end)
     idx = np.clip(np.searchsorted(starts, tc, side="right") - 1, 0, len(segments) - 1)
-    pos = np.empty((t.size, 2))
-    vel = np.empty_like(pos)
-    acc = np.empty_like(pos)
-    zmp = np.empty_like(pos)
-    for j in np.unique(idx):
-        mask = idx == j
-        seg = segments[j]
-        tau = tc[mask] - seg.t0
-        pos[mask], vel[mask], acc[mask] = seg.cog(tau)
-        zmp[mask] = seg.zmp(tau)
+    coef = np.array([s.coef for s in segments])[idx]                  # (N,7)
+    a = np.array([s.a for s in segments])[idx]
+    d = np.array([s.b - s.a for s in segments])[idx]
+    T = np.array([s.duration for s in segments])[idx]
+    A = np.array([s.A for s in segments])[idx]
+    w = 1.0 / np.sqrt(A)
+    tau = tc - starts[idx]
+    e1 = np.exp(w * (tau - T))
+    e2 = np.exp(-w * tau)
+    s0, s1, s2 = coef[:, 4], coef[:, 5], coef[:, 6]
+    poly = s0 + 2 * A * s2 + s1 * tau + s2 * tau ** 2
+    dpoly = s1 + 2 * s2 * tau
+    hom = np.stack([coef[:, 0] * e1 + coef[:, 1] * e2, coef[:, 2] * e1 + coef[:, 3] * e2], axis=1)
+    dhom = np.stack([coef[:, 0] * e1 - coef[:, 1] * e2, coef[:, 2] * e1 - coef[:, 3] * e2], axis=1) * w[:, None]
+    pos = hom + a + d * poly[:, None]
+    vel = dhom + d * dpoly[:, None]
+    acc = hom * (w * w)[:, None] + d * (2 * s2)[:, None]
+    zmp = a + d * (s0 + s1 * tau + s2 * tau ** 2)[:, None]
     after = t > end
     vel[after] = 0.0
     acc[after] = 0.0

@@ -53,11 +53,11 @@ def second_derivative(x: np.ndarray, dt: float, axis: int = 0, out: np.ndarray |
     """d²/dt² of samples ``x`` along ``axis`` [units of x per second squared] (into ``out`` when given)."""
     h = check_step(dt)
     a = np.asarray(x, dtype=float)
-    if out is None:
-        out = np.zeros_like(a)
-    else:
-        out[...] = 0.0
     n = a.shape[axis]
+    if out is None:
+        out = np.zeros_like(a) if n < 3 else np.empty_like(a)
+    elif n < 3:
+        out[...] = 0.0
     if n >= 3:
         mid = out[_along(a, axis, slice(1, -1))]
         np.subtract(a[_along(a, axis, slice(2, None))], a[_along(a, axis, slice(1, -1))], out=mid)

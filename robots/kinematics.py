@@ -302,37 +302,38 @@ def coms_last(tree: KinematicTree, R: np.ndarray, p: np.ndarray) -> np.ndarray:
 
 def _rotate_into_child(tree: KinematicTree, j: int, v: np.ndarray, trig: tuple[np.ndarray, np.ndarray],
                        qT: np.ndarray) -> np.ndarray:
-    """Express a parent-frame vector ``v (3, N)`` in joint ``j``'s frame: ``(place_R Rot(q_j))ᵀ v``."""
+    """Express parent-frame vectors ``v (..., 3, N)`` in joint ``j``'s frame: ``(place_R Rot(q_j))ᵀ v``."""
     if not tree.place_identity[j]:
-        v = tree.place_R[j].T @ v
+        v = np.einsum("ki,...kn->...in", tree.place_R[j], v)
     if tree.kinds[j] == _PRISMATIC:
         return v.copy() if tree.place_identity[j] else v
     k = tree.axis_index[j]
     col = tree.columns[j]
     if k < 0:
-        return np.einsum("jin,jn->in", bt.rodrigues(tree.axis[j], qT[col]), v)
+        return np.einsum("jin,...jn->...in", bt.rodrigues(tree.axis[j], qT[col]), v)
     c, s = trig[0][col], trig[1][col]
     if tree.axis_sign[j] < 0:
         s = -s
     k1, k2 = (k + 1) % 3, (k + 2) % 3
     out = np.empty_like(v)
-    out[k] = v[k]
-    np.multiply(v[k1], c, out=out[k1])
-    out[k1] += v[k2] * s
-    np.multiply(v[k2], c, out=out[k2])
-    out[k2] -= v[k1] * s
+    out[..., k, :] = v[..., k, :]
+    np.multiply(v[..., k1, :], c, out=out[..., k1, :])
+    out[..., k1, :] += v[..., k2, :] * s
+    np.multiply(v[..., k2, :], c, out=out[..., k2, :])
+    out[..., k2, :] -= v[..., k1, :] * s
     return out
 
 
 def body_rates_last(tree: KinematicTree, base_R: np.ndarray, base_w: np.ndarray, base_wd: np.ndarray,
                     qT: np.ndarray, qdT: np.ndarray, qddT: np.ndarray,
                     trig: tuple[np.ndarray, np.ndarray] | None = None,
-                    out: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray]:
+                    out: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Angular velocity and acceleration ``(B, 3, N)`` of every body, in the body's own frame.
 
     ``base_w``, ``base_wd (3, N)``: the waist's, world axes [rad/s, rad/s²];
-    ``qT``, ``qdT``, ``qddT (J, N)`` joint values and rates.  Recursion
-    (joint j with local axis s_j, parent i, X = the parent-to-child rotation):
+    ``qT``, ``qdT``, ``qddT (J, N)`` joint values and rates; ``out`` an
+    array ``(B, 2, 3, N)`` to fill.  Recursion (joint j with local axis s_j,
+    parent i, X = the parent-to-child rotation):
 
         w_j  = Xᵀ w_i + s_j qd_j
         wd_j = Xᵀ wd_i + s_j qdd_j + w_j × s_j qd_j
@@ -341,19 +342,17 @@ def body_rates_last(tree: KinematicTree, base_R: np.ndarray, base_w: np.ndarray,
         trig = (np.cos(qT), np.sin(qT))
     nb = tree.n_bodies
     n = base_w.shape[1]
-    w, wd = out if out is not None else (np.empty((nb, 3, n)), np.empty((nb, 3, n)))
-    w[0] = 0.0
-    wd[0] = 0.0
+    W = np.empty((nb, 2, 3, n)) if out is None else out   # [:, 0] = w, [:, 1] = wd
+    W[0] = 0.0
     for j in range(1, nb):
         if tree.kinds[j] == _FREE:
             Rb = base_R if tree.place_identity[j] else bt.constm(tree.place_R[j], base_R)
-            w[j] = bt.mtv(Rb, base_w)
-            wd[j] = bt.mtv(Rb, base_wd)
+            W[j, 0] = bt.mtv(Rb, base_w)
+            W[j, 1] = bt.mtv(Rb, base_wd)
             continue
-        i = tree.parents[j]
-        wj = _rotate_into_child(tree, j, w[i], trig, qT)
-        wdj = _rotate_into_child(tree, j, wd[i], trig, qT)
+        Wj = _rotate_into_child(tree, j, W[tree.parents[j]], trig, qT)
         if tree.kinds[j] == _REVOLUTE:
+            wj, wdj = Wj[0], Wj[1]
             col = tree.columns[j]
             qd, qdd = qdT[col], qddT[col]
             k = tree.axis_index[j]
@@ -370,9 +369,8 @@ def body_rates_last(tree: KinematicTree, base_R: np.ndarray, base_w: np.ndarray,
                 ax = tree.axis[j][:, None]
                 wj += ax * qd
                 wdj += ax * qdd + bt.cross(wj, ax * qd)
-        w[j] = wj
-        wd[j] = wdj
-    return w, wd
+        W[j] = Wj
+    return W[:, 0], W[:, 1]
 
 
 def _prepare(robot: Any, base: np.ndarray, q: np.ndarray) -> tuple[KinematicTree, np.ndarray, np.ndarray, np.ndarray]:

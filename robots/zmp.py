@@ -108,7 +108,7 @@ def link_terms_last(tree: KinematicTree, base: np.ndarray, q: np.ndarray, dt: fl
     nm = ids.size
     if scratch:
         ws = bt.workspace(("link_terms", id(tree), n), {
-            "R": (nb, 3, 3, n), "p": (nb, 3, n), "w": (nb, 3, n), "wd": (nb, 3, n),
+            "R": (nb, 3, 3, n), "p": (nb, 3, n), "W": (nb, 2, 3, n),
             "c": (nm, 3, n), "cdd": (nm, 3, n), "Iw": (nm, 3, n), "Lb": (nm, 3, n), "x": (nm, 3, n)})
     else:
         ws = {k: np.empty(s) for k, s in (("c", (nm, 3, n)), ("cdd", (nm, 3, n)), ("Iw", (nm, 3, n)),
@@ -123,7 +123,7 @@ def link_terms_last(tree: KinematicTree, base: np.ndarray, q: np.ndarray, dt: fl
     bw, bwd = base_angular_rates_last(b[:, 3:7], dt)
     w, wd = body_rates_last(tree, base_R, bw, bwd, qT, first_derivative(qT, dt, axis=-1),
                             second_derivative(qT, dt, axis=-1), trig,
-                            out=(ws["w"], ws["wd"]) if scratch else None)
+                            out=ws["W"] if scratch else None)
     wi, wdi = w[sel], wd[sel]
     inertia = tree.inertia[ids]
     Iw, Lb = ws["Iw"], ws["Lb"]

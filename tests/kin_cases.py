@@ -12,19 +12,26 @@ from robots.model import ROBOTS_DIR
 from robots.rotations import matrix_to_quat
 
 DATA = Path(__file__).resolve().parent / "data"
-FIXTURES = ("kin_biped", "kin_biped5")  # 6-DOF legs with the analytic form; 5-DOF legs with offset axes
+# 6-DOF legs with the analytic form; 5-DOF legs with offset axes (numeric IK); 6-DOF legs turned out and
+# tilted at the hip, so that no leg axis lies along a waist axis (the analytic IK in its general form)
+FIXTURES = ("kin_biped", "kin_biped5", "kin_biped_splayed")
 BIPED6 = str(DATA / "kin_biped")
 BIPED5 = str(DATA / "kin_biped5")
+SPLAYED = str(DATA / "kin_biped_splayed")
 
 
-def robot_params() -> list:
-    """Every shipped robot (skipped while its folder is absent) and the test fixtures."""
+def robot_params(splayed: bool = True) -> list:
+    """Every shipped robot (skipped while its folder is absent) and the test fixtures.
+
+    ``splayed=False`` leaves out the fixture whose knee axes are not horizontal.
+    """
     out = []
     for name in SHIPPED_ROBOTS:
         missing = not (ROBOTS_DIR / name / "robot.toml").is_file()
         out.append(pytest.param(name, id=name, marks=pytest.mark.skipif(missing, reason=f"robot model {name} not built yet")))
     for name in FIXTURES:
-        out.append(pytest.param(str(DATA / name), id=name))
+        if splayed or name != "kin_biped_splayed":
+            out.append(pytest.param(str(DATA / name), id=name))
     return out
 
 

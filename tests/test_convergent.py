@@ -94,7 +94,10 @@ def test_smooth_toward_is_eq_19():
     assert np.allclose(smooth_toward(target, 0.0, X)[1:-1], target[1:-1])
     k = 50.0
     e = smooth_toward(target, k, X)
-    J = lambda v: np.sum((v[1:-1] - target[1:-1]) ** 2) + k * np.sum(((v + X)[2:] - 2 * (v + X)[1:-1] + (v + X)[:-2]) ** 2 / 4)  # noqa: E731
+    def J(v):
+        y = v + X
+        return np.sum((v[1:-1] - target[1:-1]) ** 2) + k * np.sum((y[2:] - 2 * y[1:-1] + y[:-2]) ** 2 / 4)
+
     for i in range(1, n - 1, 9):
         d = np.zeros(n)
         d[i] = 1e-6

@@ -42,9 +42,11 @@ def test_double_support_polygon_is_the_hull_of_both_soles():
     assert m[0] > 0 and m[0] == m[1]          # between the soles: inside the hull
     assert m[2] < 0                           # but outside the left sole alone
     assert m[2] == pytest.approx(_rect_signed_distance(pts[2], feet["left"][0, :2], 0.0, 0.08, 0.04))
-    # a point beyond the hull: minus its distance to the nearest corner region
-    far = support_margin(np.array([[0.2, 0.0]] * 3), feet, support, 0.08, 0.04)
+    # a point beyond the hull: minus its distance to it (here to the right sole's front edge, x = 0.09)
+    far = support_margin(np.array([[0.2, -0.04]] * 3), feet, support, 0.08, 0.04)
     assert far[0] == pytest.approx(-(0.2 - 0.09), abs=1e-12)
+    corner = support_margin(np.array([[0.2, 0.0]] * 3), feet, support, 0.08, 0.04)
+    assert corner[0] == pytest.approx(-math.hypot(0.2 - 0.09, 0.02), abs=1e-12)   # nearest: the corner (0.09, -0.02)
 
 
 @pytest.fixture(scope="module")

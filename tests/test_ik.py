@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from kin_cases import BIPED5, BIPED6, get_robot, random_base, random_q, robot_params
+from kin_cases import BIPED5, BIPED6, SPLAYED, get_robot, random_base, random_q, robot_params
 from robots import KinematicsError
 from robots.ik import com_ik, leg_geometry, leg_ik, whole_body_ik
 from robots.kinematics import center_of_mass, frame_poses
@@ -40,8 +40,10 @@ def test_leg_ik_inverts_forward_kinematics(name):
 
 def test_solver_choice_follows_the_leg_layout():
     assert leg_geometry(get_robot(BIPED6), "left").analytic
+    assert leg_geometry(get_robot(SPLAYED), "left").analytic
+    assert all(k < 0 for k, _ in leg_geometry(get_robot(SPLAYED), "left").axis_codes)  # the general form
     assert not leg_geometry(get_robot(BIPED5), "left").analytic       # 5 joints, offset axes
-    for p in robot_params()[:-2]:
+    for p in robot_params()[:-3]:
         try:
             robot = get_robot(p.values[0])
         except Exception:
@@ -77,7 +79,8 @@ def test_target_beyond_reach_gives_straight_knee_and_shortfall(name):
         # the ankle target lies beyond reach along `direction`; the sole sits below the ankle
         ankle = hip + np.outer(geo.reach_max + extra, direction)
         sole = ankle + (geo.sole_p0 - geo.ankle)
-        res = leg_ik(robot, side, base, sole)
+        # the foot keeps its zero-pose orientation, so the ankle sits where intended above the sole
+        res = leg_ik(robot, side, base, sole, np.broadcast_to(geo.sole_R0, (n, 3, 3)))
         assert np.all(np.isfinite(res.q))
         np.testing.assert_array_equal(res.q[:, geo.knee_index], geo.knee_straight)
         q = np.zeros((n, robot.dof))

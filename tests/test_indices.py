@@ -96,7 +96,7 @@ def _sagittal_static(robot, rng, n, straight: bool):
     return base, q
 
 
-@pytest.mark.parametrize("name", robot_params())
+@pytest.mark.parametrize("name", robot_params(splayed=False))
 def test_kti_is_the_static_knee_torque_over_the_upper_weight(name):
     """Statics, horizontal knee axis: |knee torque| = (weight above the knee) * D2, D2 = KTI * L (Eq. 18)."""
     robot = get_robot(name)
@@ -117,7 +117,7 @@ def test_kti_is_the_static_knee_torque_over_the_upper_weight(name):
     np.testing.assert_allclose(tau_knee, -geo.flexion_sign * m_up * tree.gravity * geo.length * kti, rtol=1e-9, atol=1e-12)
 
 
-@pytest.mark.parametrize("name", robot_params())
+@pytest.mark.parametrize("name", robot_params(splayed=False))
 def test_kti_close_to_ksi_for_a_quasi_static_straight_posture(name):
     """Statics, straight legs, ZMP under the COG: the two indices differ only by the shank and foot.
 

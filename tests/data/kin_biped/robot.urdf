@@ -23,7 +23,7 @@
   <link name="head">
     <inertial><origin xyz="0.01 0.0 0.02" rpy="0 0 0"/><mass value="0.1"/><inertia ixx="2e-05" ixy="1e-06" ixz="0" iyy="2e-05" iyz="0" izz="2e-05"/></inertial>
   </link>
-  <joint name="l_hip_yaw" type="revolute"><parent link="waist"/><child link="l_hip_yaw_link"/><origin xyz="0.0 0.035 -0.03" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="-2.6" upper="2.6" effort="2" velocity="6"/></joint>
+  <joint name="l_hip_yaw" type="revolute"><parent link="waist"/><child link="l_hip_yaw_link"/><origin xyz="0.0 0.035 -0.03" rpy="0.0 0.0 0.0"/><axis xyz="0 0 1"/><limit lower="-2.6" upper="2.6" effort="2" velocity="6"/></joint>
   <link name="l_hip_yaw_link">
     <inertial><origin xyz="0.0 0.0 -0.008" rpy="0 0 0"/><mass value="0.04"/><inertia ixx="1.2e-05" ixy="1e-06" ixz="0" iyy="1.5e-05" iyz="0" izz="1.1e-05"/></inertial>
   </link>
@@ -50,7 +50,7 @@
   <joint name="l_sole_joint" type="fixed"><parent link="l_foot"/><child link="l_sole"/><origin xyz="0.006 0.0 -0.028" rpy="0 0 0"/></joint>
   <link name="l_sole">
   </link>
-  <joint name="r_hip_yaw" type="revolute"><parent link="waist"/><child link="r_hip_yaw_link"/><origin xyz="0.0 -0.035 -0.03" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="-2.6" upper="2.6" effort="2" velocity="6"/></joint>
+  <joint name="r_hip_yaw" type="revolute"><parent link="waist"/><child link="r_hip_yaw_link"/><origin xyz="0.0 -0.035 -0.03" rpy="-0.0 0.0 -0.0"/><axis xyz="0 0 1"/><limit lower="-2.6" upper="2.6" effort="2" velocity="6"/></joint>
   <link name="r_hip_yaw_link">
     <inertial><origin xyz="0.0 0.0 -0.008" rpy="0 0 0"/><mass value="0.04"/><inertia ixx="1.2e-05" ixy="1e-06" ixz="0" iyy="1.5e-05" iyz="0" izz="1.1e-05"/></inertial>
   </link>
