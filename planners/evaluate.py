@@ -17,7 +17,12 @@ package, so every planner is judged by the same code:
 * joint torques by inverse dynamics (``robots.dynamics.inverse_dynamics``),
   the joint power Σ|τ q̇| [W], the energy over the walk and over one steady
   walking cycle (two steps in the middle, ``motion.info["cycle_s"]`` when the
-  planner gives it), joint speeds.
+  planner gives it), joint speeds;
+* the electrical power of the servos Σ(|τ q̇| + τ²/k_m²) [W] with the motor
+  constants of the servo map (``robots.actuators``; joints without a servo
+  count their mechanical power only) and its energy over the walk and the
+  cycle: the holding torque's Joule heat that the mechanical energy misses
+  (Kurazume Table I compares the actuators' energy consumption).
 
 Warnings, in words: the ZMP outside the support polygon (when, by how much),
 joints beyond their range or speed limit (which, when, value against limit),
@@ -31,7 +36,8 @@ from typing import Any
 
 import numpy as np
 
-from robots.dynamics import energy, inverse_dynamics
+from robots.actuators import motor_constants
+from robots.dynamics import electrical_energy, electrical_power, energy, inverse_dynamics
 from robots.indices import knee_angle_deg, knee_stretch_index, knee_torque_index
 from robots.kinematics import center_of_mass, frame_poses
 from robots.zmp import multibody_zmp, zmp_from_com
@@ -178,10 +184,13 @@ def evaluate(robot: Any, motion: Motion, *, planner: str, params: dict[str, Any]
     knee_col = {s: robot.column(robot.legs[s].knee) for s in SIDES}
     knee_tau = {s: tau[:, knee_col[s]] for s in SIDES}
     power = np.abs(tau * qdot).sum(axis=1)
+    k_m = motor_constants(robot)
+    power_el = electrical_power(tau, qdot, k_m)
 
     t0, t1 = cycle_window(motion, params)
     cyc = (t >= t0 - 1e-9) & (t <= t1 + 1e-9)
     e_cycle = energy(tau[cyc], qdot[cyc], dt) if cyc.sum() >= 2 else 0.0
+    e_el_cycle = electrical_energy(tau[cyc], qdot[cyc], dt, k_m) if cyc.sum() >= 2 else 0.0
 
     knee_sup = _pick(knee, leg)
     ksi_sup = _pick(ksi, leg)
@@ -200,6 +209,8 @@ def evaluate(robot: Any, motion: Motion, *, planner: str, params: dict[str, Any]
         "knee_torque_rms_Nm": float(np.sqrt(np.mean(tau_sup ** 2))),
         "energy_J": energy(tau, qdot, dt),
         "energy_cycle_J": float(e_cycle),
+        "electrical_energy_J": electrical_energy(tau, qdot, dt, k_m),
+        "electrical_energy_cycle_J": float(e_el_cycle),
         "waist_height_range_m": float(base[:, 2].max() - base[:, 2].min()),
         "joint_speed_max_rad_s": float(speed.max()),
         "iterations_run": motion.iterations_run,
@@ -215,7 +226,7 @@ def evaluate(robot: Any, motion: Motion, *, planner: str, params: dict[str, Any]
         "ksi": ksi_sup, "kti": kti_sup,
         "knee_torque_Nm": np.abs(tau_sup), "knee_torque_left_Nm": np.abs(knee_tau["left"]),
         "knee_torque_right_Nm": np.abs(knee_tau["right"]),
-        "power_W": power, "joint_speed_max_rad_s": speed,
+        "power_W": power, "electrical_power_W": power_el, "joint_speed_max_rad_s": speed,
     }
     for name, values in motion.series.items():
         series.setdefault(name, np.asarray(values, dtype=float))

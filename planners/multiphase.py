@@ -42,7 +42,9 @@ at the transition (Eq. 37: θ_sf = atan((z_g tan θ_ti + d)/(z_g − h))),
 The angular momentum about the ankle is H = M_m L_s² θ̇_s.  Each step's
 θ̇_sf is placed at ``momentum_ratio`` between the bounds; ``info["steps"]``
 and the series ``angular_momentum`` / ``angular_momentum_low`` /
-``angular_momentum_high`` give the bounds and the planned momentum, and
+``angular_momentum_high`` give the single-link model's momentum of the
+planned centre of mass (about the ankle, about the toe in the toe phase)
+and the bounds, and
 ``angular_momentum_measured`` the whole robot's angular momentum about the
 support ankle (pinocchio's centroidal momentum of the planned motion) at
 each transition.  The sole pitch of the toe phase is in the series
@@ -391,11 +393,34 @@ def run(robot: Any, params: dict[str, Any], ctx: PlanContext) -> Motion:
         info["cycle_s"] = [phases[5].t0, phases[5].t0 + 2 * T]
     motion = assemble(robot, dt, [start] + segments + [stop], footsteps, info, warnings)
     motion.support[boundary] = "double"
-    zsm = zmp_from_com(center_of_mass(robot, motion.base, motion.q), motion.dt)
-    for i in (0, -1):
-        motion.zmp_ref[idx[i]] = zsm[idx[i]]
+    com = center_of_mass(robot, motion.base, motion.q)
+    zsm = zmp_from_com(com, motion.dt)
+    toe_mask = motion.series["toe_phase"] > 0.5
+    motion.zmp_ref[~toe_mask] = zsm[~toe_mask]          # outside the toe phase: the single-mass ZMP of the plan
+    _point_mass_momentum(robot, motion, com, toe, toe_mask)
     _measure_momentum(robot, motion, transitions, bounds)
     return motion
+
+
+def _point_mass_momentum(robot: Any, motion: Motion, com: np.ndarray, toe: float, toe_mask: np.ndarray) -> None:
+    """Series ``angular_momentum``: the single-link model's M (r × ṙ)_y of the planned centre of mass about the
+    support ankle (sole phase) or the support toe (toe phase) [kg m²/s]."""
+    v = np.gradient(com, motion.dt, axis=0)
+    H = np.zeros(motion.n)
+    last = "left"
+    for i in range(motion.n):
+        sup = motion.support[i] if motion.support[i] != "double" else last
+        last = sup
+        f = motion.feet[sup][i]
+        if toe_mask[i]:
+            pitch = motion.series[f"{sup}_sole_pitch"][i]
+            c, s_ = math.cos(f[3]), math.sin(f[3])
+            point = np.array([f[0] + toe * math.cos(pitch) * c, f[1] + toe * math.cos(pitch) * s_, 0.0])
+        else:
+            point = np.array([f[0], f[1], f[2] + leg_layout(robot, sup).ankle_height])
+        r = com[i] - point
+        H[i] = robot.mass * (r[2] * v[i, 0] - r[0] * v[i, 2])
+    motion.series["angular_momentum"] = H
 
 
 def _swing(p0: np.ndarray, p1: np.ndarray, height: float, duration: float, t: np.ndarray) -> np.ndarray:

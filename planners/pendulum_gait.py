@@ -252,8 +252,8 @@ class Segment:
 
     ``support`` is "left", "right" or "double"; ``base (M, 7)`` and ``q (M, J)``
     its waist poses and joints; ``zmp_ref (M, 2)`` the model's ZMP [m];
-    ``series`` extra per-sample curves (name → (M,)), missing ones are NaN-free
-    zero-filled on assembly.
+    ``series`` extra per-sample curves (name → (M,)); a curve missing from a
+    segment is filled with zeros on assembly.
     """
 
     support: str

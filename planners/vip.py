@@ -38,7 +38,9 @@ on the same time frame 0 ≤ t ≤ T for every step (3-D walking by
 synchronising the planes, end of Sec. 3.4), with ``α`` and ``q_m`` of the
 robot; ``lateral_length_ratio`` lengthens the virtual pendulum (L = ratio ×
 the robot's equivalent length), which moves the lateral ZMP inwards near
-the support exchange.  Eq. 26's pelvis coupling (κ = 2/3) is applied with a
+the support exchange.  Its default, 1.7, puts Mk.3's single-support ZMP at
+0–19 mm inwards of the sole centre — Fig. 20's "0 to 20 mm in the lateral
+plane" (with ratio 1 the ZMP stays within a few mm of the ankle).  Eq. 26's pelvis coupling (κ = 2/3) is applied with a
 sin²(πt/T) fade, so that the pelvis is level — and both feet flat on the
 floor — at the support exchange.
 

@@ -1,6 +1,9 @@
 """Robot models, kinematics, inverse kinematics, multi-body ZMP and inverse dynamics."""
+from .actuators import motor_constant, motor_constants
 from .differences import first_derivative, second_derivative
-from .dynamics import InverseDynamics, energy, inverse_dynamics, joint_velocities
+from .dynamics import (
+    InverseDynamics, electrical_energy, electrical_power, energy, inverse_dynamics, joint_velocities,
+)
 from .errors import KinematicsError, RobotError, UnknownRobotError
 from .ik import LegGeometry, LegIK, com_ik, leg_geometry, leg_ik, whole_body_ik
 from .indices import (
@@ -13,10 +16,11 @@ from .zmp import LinkMotion, link_motion, multibody_zmp, zmp_and_com, zmp_from_c
 
 __all__ = [
     "InverseDynamics", "KinematicsError", "Leg", "LegGeometry", "LegIK", "LinkMotion", "Robot", "RobotError",
-    "SHIPPED_ROBOTS", "Servo", "UnknownRobotError",
-    "base_pose", "body_coms", "body_poses", "center_of_mass", "com_ik", "energy", "first_derivative", "frame_poses",
+    "SHIPPED_ROBOTS", "Servo", "UnknownRobotError", "base_pose", "body_coms", "body_poses", "center_of_mass",
+    "com_ik", "electrical_energy", "electrical_power", "energy", "first_derivative", "frame_poses",
     "inverse_dynamics", "joint_velocities", "kinematic_tree", "knee_angle_deg", "knee_stretch_index",
     "knee_stretch_index_signed", "knee_torque_index", "knee_torque_index_signed", "leg_geometry", "leg_ik",
-    "link_motion", "list_robots", "load_robot", "matrix_to_quat", "multibody_zmp", "quat_to_matrix", "robot_folder",
-    "second_derivative", "whole_body_ik", "yaw_matrix", "zmp_and_com", "zmp_from_com", "zmp_of_links",
+    "link_motion", "list_robots", "load_robot", "matrix_to_quat", "motor_constant", "motor_constants",
+    "multibody_zmp", "quat_to_matrix", "robot_folder", "second_derivative", "whole_body_ik", "yaw_matrix",
+    "zmp_and_com", "zmp_from_com", "zmp_of_links",
 ]

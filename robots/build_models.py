@@ -95,7 +95,9 @@ class Joint:
 
 @dataclass(frozen=True)
 class ServoSpec:
-    """The actuator used on every joint: ``box`` = (long side, short side, height along the shaft) [m]."""
+    """The actuator used on every joint: ``box`` = (long side, short side, height along the shaft) [m];
+    ``stall_current_A`` [A] drawn at stall at the supply ``voltage_V`` [V] (its motor constant,
+    ``robots.actuators``)."""
 
     type: str
     box: tuple[float, float, float]
@@ -103,6 +105,8 @@ class ServoSpec:
     stall_torque_Nm: float
     max_speed_rad_s: float
     model: str
+    stall_current_A: float
+    voltage_V: float
 
 
 @dataclass(frozen=True)
@@ -197,13 +201,16 @@ def box(name: str, kind: str, size: tuple[float, float, float], xyz: tuple[float
 
 # --------------------------------------------------------------------------- the robots
 # Mk robots: hobby RC servos (Furuta et al. sec. 2.2): +-8.0 kgf cm (Mk.1), +-9.5 kgf cm
-# (Mk.2 to Mk.5), 11.6 rad/s (0.09 s/60 deg, stated for Mk.3; used for all).
+# (Mk.2 to Mk.5), 11.6 rad/s (0.09 s/60 deg, stated for Mk.3; used for all).  The paper gives no
+# supply or current: 6 V and a stall current of 1.5 A (8.0 kgf cm) or 1.8 A (9.5 kgf cm) are assumed,
+# typical of standard-size hobby servos of that torque.
 _RC_BOX = (0.040, 0.020, 0.038)
+_RC_VOLTAGE = 6.0
 
 
-def _rc(torque_kgfcm: float, mass: float) -> ServoSpec:
+def _rc(torque_kgfcm: float, mass: float, stall_current_A: float) -> ServoSpec:
     return ServoSpec("pwm", _RC_BOX, mass, round(torque_kgfcm * KGF_CM, 3), 11.6,
-                     f"RC servo, {torque_kgfcm:.1f} kgf cm, 0.09 s/60 deg")
+                     f"RC servo, {torque_kgfcm:.1f} kgf cm, 0.09 s/60 deg", stall_current_A, _RC_VOLTAGE)
 
 
 _MK3_RANGES = {"hip_yaw": (-35, 35), "hip_roll": (-20, 35), "hip_pitch": (-65, 40), "knee": (-1, 125),
@@ -218,7 +225,7 @@ _PAPER = "Furuta et al., Table 1"
 MK1 = RobotSpec(
     name="mk1", title="ESYS humanoid Mk.1 (1996): lower body, FRP frame, remote brain", dof=10,
     info={"height_m": 0.325, "leg_length_m": 0.281, "mass_kg": 1.286, "source": _PAPER},
-    servo=_rc(8.0, 0.050),
+    servo=_rc(8.0, 0.050, 1.5),
     leg=LegSpec(tread=0.090, hip_drop=0.029, thigh=0.1205, shank=0.1205, ankle_to_sole=0.030,
                 foot=(0.110, 0.070, 0.006), foot_mass=0.075, frame_depth=0.034, plate_thickness=0.004,
                 thigh_plate_mass=0.040, shank_plate_mass=0.038, bracket_mass=0.015,
@@ -236,7 +243,7 @@ MK1 = RobotSpec(
 MK2 = RobotSpec(
     name="mk2", title="ESYS humanoid Mk.2: upper body, large arms, hip yaw, CFRP (static walk)", dof=19,
     info={"height_m": 0.380, "leg_length_m": 0.229, "mass_kg": 2.500, "source": _PAPER},
-    servo=_rc(9.5, 0.052),
+    servo=_rc(9.5, 0.052, 1.8),
     leg=LegSpec(tread=0.086, hip_drop=0.062, thigh=0.0995, shank=0.0995, ankle_to_sole=0.030,
                 foot=(0.090, 0.065, 0.006), foot_mass=0.070, frame_depth=0.032, plate_thickness=0.003,
                 thigh_plate_mass=0.030, shank_plate_mass=0.030, bracket_mass=0.012,
@@ -264,7 +271,7 @@ MK3 = RobotSpec(
     name="mk3", title="ESYS humanoid Mk.3: lower body, 6-DOF legs with intersecting hip and ankle axes", dof=12,
     info={"height_m": 0.303, "leg_length_m": 0.211, "mass_kg": 1.400, "sole_m": "0.075 x 0.060",
           "source": _PAPER + "; sole 6 x 7.5 cm from sec. 2.2"},
-    servo=_rc(9.5, 0.050),
+    servo=_rc(9.5, 0.050, 1.8),
     leg=LegSpec(tread=0.080, hip_drop=0.062, thigh=0.0905, shank=0.0905, ankle_to_sole=0.030,
                 foot=(0.075, 0.060, 0.006), foot_mass=0.062, frame_depth=0.030, plate_thickness=0.003,
                 thigh_plate_mass=0.026, shank_plate_mass=0.026, bracket_mass=0.014, ranges=_MK3_RANGES),
@@ -279,7 +286,7 @@ MK3 = RobotSpec(
 MK4 = RobotSpec(
     name="mk4", title="ESYS humanoid Mk.4: Mk.3 legs with wider ranges, upper body, arms, CCD camera head", dof=23,
     info={"height_m": 0.363, "leg_length_m": 0.209, "mass_kg": 2.000, "source": _PAPER},
-    servo=_rc(9.5, 0.046),
+    servo=_rc(9.5, 0.046, 1.8),
     leg=LegSpec(tread=0.084, hip_drop=0.062, thigh=0.0895, shank=0.0895, ankle_to_sole=0.030,
                 foot=(0.080, 0.060, 0.006), foot_mass=0.050, frame_depth=0.030, plate_thickness=0.003,
                 thigh_plate_mass=0.018, shank_plate_mass=0.018, bracket_mass=0.012, ranges=_MK4_RANGES),
@@ -304,7 +311,7 @@ MK4 = RobotSpec(
 MK5 = RobotSpec(
     name="mk5", title="ESYS humanoid Mk.5 (2000): full body, two arms, stereo camera head, SAGE CPU", dof=24,
     info={"height_m": 0.356, "leg_length_m": 0.202, "mass_kg": 1.900, "source": _PAPER},
-    servo=_rc(9.5, 0.045),
+    servo=_rc(9.5, 0.045, 1.8),
     leg=LegSpec(tread=0.068, hip_drop=0.062, thigh=0.0865, shank=0.0865, ankle_to_sole=0.029,
                 foot=(0.075, 0.055, 0.005), foot_mass=0.040, frame_depth=0.024, plate_thickness=0.0025,
                 thigh_plate_mass=0.013, shank_plate_mass=0.013, bracket_mass=0.010, ranges=_MK4_RANGES),
@@ -332,7 +339,7 @@ HOAP1 = RobotSpec(
           "leg_length_source": "HOAP-2 proportions: thigh 0.100 m + shank 0.100 m + ankle to sole 0.035 m "
                                "(no published HOAP-1 leg length)"},
     servo=ServoSpec("dynamixel-x", (0.046, 0.028, 0.034), 0.135, 3.0, 8.06,
-                    "Dynamixel XM430-W210 class (3.0 N m stall, 77 rpm at 12 V)"),
+                    "Dynamixel XM430-W210 class (3.0 N m stall, 77 rpm at 12 V)", 2.3, 12.0),
     leg=LegSpec(tread=0.078, hip_drop=0.068, thigh=0.100, shank=0.100, ankle_to_sole=0.035,
                 foot=(0.100, 0.060, 0.007), foot_mass=0.140, frame_depth=0.040, plate_thickness=0.004,
                 thigh_plate_mass=0.060, shank_plate_mass=0.060, bracket_mass=0.030,
@@ -353,7 +360,7 @@ HOAP1 = RobotSpec(
     sole=(0.100, 0.060),
     servo_note=("HOAP-1 drives its joints with DC motors and reduction gears from a host PC; hobby RC servos "
                 "are too weak for its 6-kg body.  The servo map assumes a rebuild with Dynamixel X-class bus "
-                "servos (XM430-W210: 3.0 N m stall, 77 rpm = 8.06 rad/s at 12 V): the single-support knee "
+                "servos (XM430-W210: 3.0 N m stall at 12 V and 2.3 A, 77 rpm = 8.06 rad/s): the single-support knee "
                 "torque of a 6-kg robot whose COM is 0.03-0.05 m off the knee axis is 1.8-2.9 N m."),
 )
 
@@ -709,6 +716,7 @@ def servo_map(model: RobotModel) -> list[dict[str, object]]:
     Direction: the right-side pitch servos (hip, knee, ankle, shoulder, elbow) are
     mounted mirrored, so they turn the other way (-1); all others +1.  Trims are small
     placeholders (-2.0 ... +2.0 deg) until measured on the robot.  Limits are the URDF's.
+    Ratings (speed, stall torque, stall current at the supply voltage) are the servo's.
     """
     def order(j: Joint) -> tuple[int, int]:
         group = (0 if j.name.startswith("l_") and _is_leg(j.name) else
@@ -730,6 +738,7 @@ def servo_map(model: RobotModel) -> list[dict[str, object]]:
             "joint": j.name, "id": sid, "type": model.spec.servo.type, "direction": direction,
             "offset_deg": offset, "min_deg": lower, "max_deg": upper,
             "max_speed_rad_s": model.spec.servo.max_speed_rad_s, "stall_torque_Nm": model.spec.servo.stall_torque_Nm,
+            "stall_current_A": model.spec.servo.stall_current_A, "voltage_V": model.spec.servo.voltage_V,
         })
     return entries
 

@@ -78,6 +78,43 @@ def energy(tau: np.ndarray, qdot: np.ndarray, dt: float) -> float:
     return float((power[1:] + power[:-1]).sum() * 0.5 * dt)
 
 
+def _motor_constants(motor_constant: np.ndarray, joints: int) -> np.ndarray:
+    k = np.asarray(motor_constant, dtype=float)
+    if k.shape != (joints,) or np.any(np.isnan(k)) or np.any(k <= 0):
+        raise KinematicsError(f"motor_constant must hold one positive value (or inf) per joint, shape ({joints},), "
+                              f"got shape {k.shape}")
+    return k
+
+
+def electrical_power(tau: np.ndarray, qdot: np.ndarray, motor_constant: np.ndarray) -> np.ndarray:
+    """(N,) electrical power [W] of DC-motor servos: Σ_joints |τ q̇| + τ² / k_m².
+
+    ``tau (N, J)`` [N m], ``qdot (N, J)`` [rad/s], ``motor_constant (J,)``
+    [N m/√W] referred to the output (``robots.actuators.motor_constants``;
+    +inf for a joint counted as mechanical power only).
+    """
+    t = np.asarray(tau, dtype=float)
+    w = np.asarray(qdot, dtype=float)
+    if t.shape != w.shape or t.ndim != 2:
+        raise KinematicsError(f"tau and qdot must have the same (N, J) shape, got {t.shape} and {w.shape}")
+    k = _motor_constants(motor_constant, t.shape[1])
+    return (np.abs(t * w) + t * t / (k * k)).sum(axis=1)
+
+
+def electrical_energy(tau: np.ndarray, qdot: np.ndarray, dt: float, motor_constant: np.ndarray) -> float:
+    """Σ over joints of ∫ (|τ q̇| + τ²/k_m²) dt [J] (trapezoidal rule, as :func:`energy`).
+
+    The mechanical energy plus the Joule heat of holding torque (see
+    ``robots.actuators``); ``motor_constant (J,)`` [N m/√W], +inf where a
+    joint has no servo.
+    """
+    power = electrical_power(tau, qdot, motor_constant)
+    dt = check_step(dt)
+    if power.shape[0] < 2:
+        return 0.0
+    return float((power[1:] + power[:-1]).sum() * 0.5 * dt)
+
+
 def generalized_motion(robot: Any, base: np.ndarray, q: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Pinocchio configurations ``(N, nq)``, velocities and accelerations ``(N, nv)`` of a sampled motion.
 

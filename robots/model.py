@@ -38,7 +38,10 @@ class Servo:
     """One entry of the servo map (``[servos.<joint>]`` in ``robot.toml``).
 
     Angles are in the URDF convention; ``offset_deg`` is the servo reading at
-    the URDF zero, ``direction`` is +1 or -1.
+    the URDF zero, ``direction`` is +1 or -1.  ``stall_current_A`` [A] and
+    ``voltage_V`` [V] (optional: None when the file gives none) are the
+    current drawn at stall at that supply voltage; with the stall torque they
+    fix the motor constant (``robots.actuators.motor_constant``).
     """
 
     joint: str
@@ -50,6 +53,8 @@ class Servo:
     max_deg: float
     max_speed_rad_s: float
     stall_torque_Nm: float
+    stall_current_A: float | None = None
+    voltage_V: float | None = None
 
 
 @dataclass(frozen=True)
@@ -291,6 +296,7 @@ _SERVO_KEYS: dict[str, type | tuple[type, ...]] = {
     "id": int, "type": str, "direction": int, "offset_deg": (int, float), "min_deg": (int, float),
     "max_deg": (int, float), "max_speed_rad_s": (int, float), "stall_torque_Nm": (int, float),
 }
+_OPTIONAL_SERVO_KEYS: tuple[str, ...] = ("stall_current_A", "voltage_V")   # positive numbers when present
 
 
 def _servos(path: Path, data: dict[str, Any], joints: set[str]) -> dict[str, Servo]:
@@ -317,11 +323,13 @@ def _servos(path: Path, data: dict[str, Any], joints: set[str]) -> dict[str, Ser
         for name in ("max_speed_rad_s", "stall_torque_Nm"):
             if entry[name] <= 0:
                 raise RobotError("expected a positive number", path=path, key=f"{key}.{name}")
+        optional = {name: _positive(path, entry, f"{key}.{name}", name) if name in entry else None
+                    for name in _OPTIONAL_SERVO_KEYS}
         if entry["id"] in ids:
             raise RobotError(f"servo id {entry['id']} is also used by '{ids[entry['id']]}'", path=path, key=f"{key}.id")
         ids[entry["id"]] = joint
         servos[joint] = Servo(joint=joint, id=entry["id"], type=entry["type"], direction=entry["direction"],
                               offset_deg=float(entry["offset_deg"]), min_deg=float(entry["min_deg"]),
                               max_deg=float(entry["max_deg"]), max_speed_rad_s=float(entry["max_speed_rad_s"]),
-                              stall_torque_Nm=float(entry["stall_torque_Nm"]))
+                              stall_torque_Nm=float(entry["stall_torque_Nm"]), **optional)
     return servos

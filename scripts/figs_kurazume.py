@@ -11,7 +11,9 @@ Scenario ``"kurazume"`` (a dict):
   HOAP-1 (objects with ``t``, ``base``, ``com``, ``zmp``, ``zmp_ref``,
   ``support``, ``series``, ``metrics``, ``info``, ``history``, ``params``);
 * ``waist_by_iteration`` — {iteration: waist height (N,)} of the straight
-  planner's convergent calculation (iteration 0: the conventional start).
+  planner's convergent calculation (iteration 0: the conventional start);
+* ``motor_constants`` (optional) — (J,) motor constants k_m [N m/√W] of the
+  servo map, for the electrical energy's caption.
 """
 from __future__ import annotations
 
@@ -167,19 +169,23 @@ def fig12(data: dict[str, Any], out: Path) -> Path:
 
 
 def fig13(data: dict[str, Any], out: Path) -> Path:
-    """Fig. 13: total power Σ|τ q̇| over one walking cycle."""
+    """Fig. 13: total power over one walking cycle — electrical Σ(|τ q̇| + τ²/k_m²) and mechanical Σ|τ q̇|."""
     sw, st = data["sway"], data["straight"]
-    fig, ax = plt.subplots(figsize=(8, 4))
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
     for p, style in ((sw, SWAY_STYLE), (st, STRAIGHT_STYLE)):
         c = _cycle(p)
-        ax.plot(p.t[c] - p.t[c][0], p.series["power_W"][c], **style)
-    ax.set_xlabel("time in one walking cycle [s]")
-    ax.set_ylabel("total power Σ|τ q̇| [W]")
-    ax.legend(fontsize=8, loc="upper right")
-    _claim(ax, f"energy per cycle {PAPER['energy_conventional_J']} J → {PAPER['energy_proposed_J']} J (Table I; "
+        a1.plot(p.t[c] - p.t[c][0], p.series["electrical_power_W"][c], **style)
+        a2.plot(p.t[c] - p.t[c][0], p.series["power_W"][c], **style)
+    a1.set_ylabel("electrical Σ(|τ q̇| + τ²/k_m²) [W]")
+    a2.set_ylabel("mechanical Σ|τ q̇| [W]")
+    a2.set_xlabel("time in one walking cycle [s]")
+    a1.legend(fontsize=8, loc="upper right")
+    _claim(a1, f"energy per cycle {PAPER['energy_conventional_J']} J → {PAPER['energy_proposed_J']} J (Table I; "
                f"{PAPER['energy_conventional_text_J']} → {PAPER['energy_proposed_text_J']} J in the text)")
-    _ours(ax, f"{sw.metrics['energy_cycle_J']:.2f} J → {st.metrics['energy_cycle_J']:.2f} J", y=0.75)
-    ax.set_title("Fig. 13 — total power consumption")
+    _ours(a1, f"electrical {sw.metrics['electrical_energy_cycle_J']:.1f} J → "
+              f"{st.metrics['electrical_energy_cycle_J']:.1f} J, mechanical {sw.metrics['energy_cycle_J']:.2f} J → "
+              f"{st.metrics['energy_cycle_J']:.2f} J")
+    a1.set_title("Fig. 13 — total power consumption")
     return _save(fig, out, "fig13_power.png")
 
 
@@ -230,23 +236,36 @@ def fig16(data, out):
 
 
 def table1(data, out):
-    """Table I: energy in one walking cycle, the paper's beside ours."""
+    """Table I: energy in one walking cycle, the paper's beside ours (electrical and mechanical)."""
     sw, st = data["sway"], data["straight"]
-    rows = [["conventional (bent knees)",
+    el = lambda p: p.metrics["electrical_energy_cycle_J"]  # noqa: E731
+    mech = lambda p: p.metrics["energy_cycle_J"]  # noqa: E731
+    rows = [[f"conventional (bent knees, support knee ≤ {sw.metrics['knee_angle_max_deg']:.0f}°)",
              f"{PAPER['energy_conventional_J']} J ({PAPER['energy_conventional_text_J']} J in text)",
-             f"{sw.metrics['energy_cycle_J']:.2f} J"],
-            ["proposed (straight legs)", f"{PAPER['energy_proposed_J']} J ({PAPER['energy_proposed_text_J']} J in text)",
-             f"{st.metrics['energy_cycle_J']:.2f} J"],
-            ["ratio proposed / conventional", f"{PAPER['energy_proposed_J'] / PAPER['energy_conventional_J']:.2f}",
-             f"{st.metrics['energy_cycle_J'] / sw.metrics['energy_cycle_J']:.2f}"]]
-    fig, ax = plt.subplots(figsize=(8, 2.2))
+             f"{el(sw):.1f} J", f"{mech(sw):.2f} J"],
+            [f"proposed (straight legs, knee up to {st.metrics['knee_angle_max_deg']:.0f}°)",
+             f"{PAPER['energy_proposed_J']} J ({PAPER['energy_proposed_text_J']} J in text)",
+             f"{el(st):.1f} J", f"{mech(st):.2f} J"],
+            ["ratio proposed / conventional",
+             f"{PAPER['energy_proposed_J'] / PAPER['energy_conventional_J']:.2f} "
+             f"({PAPER['energy_proposed_text_J'] / PAPER['energy_conventional_text_J']:.2f} in text)",
+             f"{el(st) / el(sw):.2f}", f"{mech(st) / mech(sw):.2f}"]]
+    fig, ax = plt.subplots(figsize=(10, 2.4))
     ax.axis("off")
-    tab = ax.table(cellText=rows, colLabels=["walking pattern", "paper (HOAP-1)", "ours: Σ∫|τ q̇| dt, model HOAP-1"],
-                   loc="center", cellLoc="left")
+    tab = ax.table(cellText=rows, colLabels=["walking pattern (model HOAP-1)", "paper (HOAP-1)",
+                                             "ours: electrical Σ∫(|τ q̇| + τ²/k_m²) dt", "ours: mechanical Σ∫|τ q̇| dt"],
+                   loc="center", cellLoc="left", colWidths=[0.34, 0.22, 0.25, 0.19])
     tab.auto_set_font_size(False)
     tab.set_fontsize(8)
     tab.scale(1, 1.4)
     ax.set_title("Table I — energy consumption in one walking cycle", fontsize=10)
+    h0 = float(sw.params["com_height"])
+    k = np.asarray(data.get("motor_constants", []), dtype=float)
+    k = k[np.isfinite(k)]
+    km = (f"{k.min():.3f} N m/√W" if k.size and np.ptp(k) < 1e-9 else
+          f"{k.min():.3f}–{k.max():.3f} N m/√W" if k.size else "of the servo map")
+    _ours(ax, f"both patterns from the conventional low waist (COG {h0:.3f} m), 4 s cycle, 100 iterations; "
+              f"Joule heat with k_m = τ_stall/√(V·I_stall) = {km}")
     return _save(fig, out, "table1_energy.png")
 
 

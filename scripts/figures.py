@@ -26,16 +26,21 @@ for p in (str(ROOT), str(HERE)):
 PLOT_MODULES = ("figs_kurazume", "figs_furuta")
 
 
+KURAZUME_PRESET = ROOT / "static" / "presets" / "01_kurazume_hoap1_conventional.json"
+
+
 def kurazume_scenario(args: argparse.Namespace) -> dict[str, Any]:
-    """HOAP-1 at the paper's settings: 4 s walking period (step_period 2 s), 100 iterations, 500 rad/s²."""
+    """HOAP-1 at the paper's settings: 4 s walking period (step_period 2 s), 100 iterations, 500 rad/s², both
+    patterns from the conventional pattern's low waist (Fig. 8) — the COG height and sway width of the built-in
+    "Kurazume HOAP-1, conventional" preset."""
     from planners import plan
-    from planners.sway_compensation import natural_sway_width
+    from planners.presets import parse_preset
     from robots import load_robot
 
     robot = load_robot("hoap1")
-    W = natural_sway_width(com_height=robot.stand_com_height, step_period=2.0, double_support_ratio=0.2,
-                           tread=robot.tread)
-    common = dict(n_steps=args.steps, step_period=2.0, sway_width=round(W, 3), dt=args.dt)
+    conventional = parse_preset(KURAZUME_PRESET.read_bytes(), source=KURAZUME_PRESET.name).params
+    common = dict(n_steps=args.steps, step_period=2.0, sway_width=conventional["sway_width"],
+                  com_height=conventional["com_height"], dt=args.dt)
     sway = plan(robot, "sway", common)
     waist: dict[int, Any] = {}
     keep = {1, 3, 10, 30, 100}
@@ -49,7 +54,9 @@ def kurazume_scenario(args: argparse.Namespace) -> dict[str, Any]:
 
     straight = plan(robot, "straight", dict(common, iterations=100, knee_acc_max=500.0), on_progress=seen)
     waist[straight.metrics["iterations_run"]] = straight.base[:, 2].copy()
-    return {"sway": sway, "straight": straight, "waist_by_iteration": waist}
+    from robots.actuators import motor_constants
+
+    return {"sway": sway, "straight": straight, "waist_by_iteration": waist, "motor_constants": motor_constants(robot)}
 
 
 SCENARIOS: dict[str, Callable[[argparse.Namespace], dict[str, Any]]] = {"kurazume": kurazume_scenario}

@@ -8,7 +8,9 @@ import pytest
 from kin_cases import BIPED6, get_robot, random_q, robot_params, smooth_motion
 from robots import KinematicsError
 from robots.differences import second_derivative
-from robots.dynamics import energy, generalized_motion, inverse_dynamics, joint_velocities, split_wrench
+from robots.dynamics import (
+    electrical_energy, electrical_power, energy, generalized_motion, inverse_dynamics, joint_velocities, split_wrench,
+)
 from robots.kinematics import center_of_mass, frame_poses
 from robots.rotations import base_pose, base_to_pinocchio
 from robots.zmp import multibody_zmp
@@ -130,6 +132,29 @@ def test_energy_and_joint_velocities():
     assert energy(tau, qd, dt) == pytest.approx((2.0 * 0.5 + 0.5 * 2.0) * 1.0, rel=1e-12)
     assert energy(-tau, qd, dt) == pytest.approx(energy(tau, qd, dt))      # absolute mechanical power
     assert energy(tau, 0 * qd, dt) == 0.0
+
+
+def test_electrical_energy_adds_the_joule_heat_of_holding_torque():
+    """Joint 0 holds 2 N m still for 1 s, joint 1 turns at 2 rad/s against 0.5 N m, joint 2 has no servo:
+    E = 2²/k₀² · 1 + (0.5 · 2 + 0.5²/k₁²) · 1 + 3 · 1 · 1 (mechanical only)."""
+    dt = 0.01
+    n = 101
+    tau = np.tile([2.0, -0.5, 3.0], (n, 1))
+    qd = np.tile([0.0, 2.0, 1.0], (n, 1))
+    k = np.array([0.5, 0.25, np.inf])
+    want = 2.0 ** 2 / 0.5 ** 2 + (0.5 * 2.0 + 0.5 ** 2 / 0.25 ** 2) + 3.0
+    assert electrical_energy(tau, qd, dt, k) == pytest.approx(want, rel=1e-12)
+    np.testing.assert_allclose(electrical_power(tau, qd, k), want, rtol=1e-12)
+    # without servos it is the mechanical energy; a stronger motor wastes less
+    assert electrical_energy(tau, qd, dt, np.full(3, np.inf)) == pytest.approx(energy(tau, qd, dt), rel=1e-12)
+    assert electrical_energy(tau, qd, dt, 2 * k) < electrical_energy(tau, qd, dt, k)
+    # at stall the heat is the stall power V I: k_m = tau_stall / sqrt(V I)
+    V, I, ts = 12.0, 2.3, 3.0
+    km = ts / np.sqrt(V * I)
+    assert electrical_energy(np.full((n, 1), ts), np.zeros((n, 1)), dt, np.array([km])) == pytest.approx(V * I * 1.0)
+    for bad in (np.array([0.5, 0.25]), np.array([0.5, 0.0, 1.0]), np.array([0.5, np.nan, 1.0])):
+        with pytest.raises(KinematicsError, match="motor_constant"):
+            electrical_energy(tau, qd, dt, bad)
 
 
 def test_dynamics_input_checks():

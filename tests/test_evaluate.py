@@ -73,6 +73,10 @@ def test_a_robot_standing_still(standing):
     assert p.metrics["zmp_margin_min_m"] > 0 and p.warnings == []
     # both legs carry the weight: the support knee torque is what holding the pose costs, not zero
     assert p.metrics["knee_torque_rms_Nm"] > 0.1
+    # ... and the servos' electrical power while holding it is steady Joule heat, not zero
+    el = p.series["electrical_power_W"]
+    assert el.min() > 0.1 and np.ptp(el) < 1e-6 * el.max()
+    assert p.metrics["electrical_energy_J"] == pytest.approx(el[0] * (motion.n - 1) * motion.dt, rel=1e-6)
 
 
 def test_joint_range_and_speed_violations_are_reported(standing):
@@ -109,12 +113,12 @@ def test_metrics_and_series_of_a_walk(walk):
     p = walk
     n = p.n
     for key in ("zmp_error_rms_m", "zmp_error_max_m", "zmp_margin_min_m", "ksi_mean", "kti_mean",
-                "knee_angle_max_deg", "knee_torque_rms_Nm", "energy_J", "energy_cycle_J",
-                "waist_height_range_m", "joint_speed_max_rad_s", "iterations_run", "converged", "plan_time_s"):
+                "knee_angle_max_deg", "knee_torque_rms_Nm", "energy_J", "energy_cycle_J", "electrical_energy_J",
+                "electrical_energy_cycle_J", "waist_height_range_m", "joint_speed_max_rad_s", "iterations_run", "converged", "plan_time_s"):
         assert key in p.metrics
     assert p.metrics["zmp_error_rms_m"] <= p.metrics["zmp_error_max_m"]
     for name in ("zmp_single_mass_x", "waist_height", "knee_angle_deg", "ksi", "kti", "knee_torque_Nm",
-                 "joint_speed_max_rad_s", "zmp_margin_m", "power_W"):
+                 "joint_speed_max_rad_s", "zmp_margin_m", "power_W", "electrical_power_W"):
         assert p.series[name].shape == (n,) and np.all(np.isfinite(p.series[name]))
     # energy: the trapezoidal integral of the power series, over the walk and over the cycle
     power, dt = p.series["power_W"], p.dt
@@ -123,6 +127,11 @@ def test_metrics_and_series_of_a_walk(walk):
     c = (p.t >= t0 - 1e-9) & (p.t <= t1 + 1e-9)
     assert p.metrics["energy_cycle_J"] == pytest.approx(np.trapezoid(power[c], dx=dt), rel=1e-9)
     assert t1 - t0 == pytest.approx(2 * p.params["step_period"])
+    # electrical: the same integrals of the electrical power, which adds the Joule heat τ²/k_m² to |τ q̇|
+    el = p.series["electrical_power_W"]
+    assert p.metrics["electrical_energy_J"] == pytest.approx(np.trapezoid(el, dx=dt), rel=1e-9)
+    assert p.metrics["electrical_energy_cycle_J"] == pytest.approx(np.trapezoid(el[c], dx=dt), rel=1e-9)
+    assert np.all(el >= power - 1e-12) and p.metrics["electrical_energy_cycle_J"] > p.metrics["energy_cycle_J"]
     # the support knee angle is the paper's convention: straight legs would read 180
     assert np.all(p.series["knee_angle_deg"] < 180.5) and p.metrics["knee_angle_max_deg"] > 90
     assert np.all(p.series["ksi"] >= 0) and np.all(p.series["ksi"] < 1)

@@ -8,6 +8,7 @@ origin, head mesh a 0.05 m block standing on a point 0.02 m above it.
 """
 from __future__ import annotations
 
+import math
 import shutil
 from pathlib import Path
 
@@ -15,6 +16,7 @@ import numpy as np
 import pytest
 
 from robots import RobotError, load_robot
+from robots.actuators import TYPICAL_SUPPLY, motor_constant, motor_constants
 from robots.catalog import robot_summary
 from robots.geometry import leg_length, stand_base_height, standing_height
 
@@ -117,6 +119,31 @@ def test_sole_frame_key_absent(folder: Path):
 def test_bad_servo_type(folder: Path):
     edit(folder / "robot.toml", 'type = "kondo-ics"', 'type = "stepper"')
     expect_error(folder, "robot.toml", "servos.LeftKnee.type", "stepper", "pwm")
+
+
+def test_servo_supply_keys_are_optional_with_typical_figures(folder: Path):
+    robot = load_robot(folder)
+    ax = robot.servos["RightKnee"]                 # no voltage_V / stall_current_A in the fixture
+    assert ax.voltage_V is None and ax.stall_current_A is None
+    volts, amps = TYPICAL_SUPPLY["dynamixel-ax"]
+    assert motor_constant(ax) == pytest.approx(1.5 / math.sqrt(volts * amps))
+    k = motor_constants(robot)                     # joints without a servo count as mechanical only
+    assert np.isinf(k[robot.column("LeftHipYaw")]) and np.isfinite(k[robot.column("RightKnee")])
+
+
+def test_servo_supply_keys_are_read(folder: Path):
+    edit(folder / "robot.toml", "stall_torque_Nm = 1.5", "stall_torque_Nm = 1.5\nstall_current_A = 1.2\nvoltage_V = 9")
+    ax = load_robot(folder).servos["RightKnee"]
+    assert (ax.stall_current_A, ax.voltage_V) == (1.2, 9.0)
+    assert motor_constant(ax) == pytest.approx(1.5 / math.sqrt(9.0 * 1.2))
+
+
+@pytest.mark.parametrize("line", ["stall_current_A = -1.5", "stall_current_A = 0", 'voltage_V = "12 V"',
+                                  "voltage_V = true", "voltage_V = nan"])
+def test_malformed_servo_supply(folder: Path, line: str):
+    edit(folder / "robot.toml", "stall_torque_Nm = 1.5", "stall_torque_Nm = 1.5\n" + line)
+    key = line.split(" =")[0]
+    expect_error(folder, "robot.toml", f"servos.RightKnee.{key}", "positive number")
 
 
 def test_urdf_that_does_not_parse(folder: Path):

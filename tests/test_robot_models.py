@@ -16,6 +16,7 @@ import pinocchio as pin
 import pytest
 
 from robots import SHIPPED_ROBOTS, load_robot
+from robots.actuators import motor_constant, motor_constants
 from robots.build_models import build, write_robot
 from robots.catalog import robot_summaries, robot_summary
 from robots.geometry import (crouch_com_height, crouch_configuration, hip_pitch_joint, leg_length, stand_base_height,
@@ -348,6 +349,20 @@ def test_servo_ratings(robot):
     else:
         assert types == {"dynamixel-x"}
         assert all(2.5 <= t <= 4.5 for t in torque)
+
+
+def test_servo_supply_and_motor_constant(robot):
+    """Every shipped servo states its stall current and supply; k_m = tau_stall / sqrt(V I_stall), and the
+    stall power V I_stall is then exactly the Joule heat tau_stall^2 / k_m^2."""
+    for s in robot.servos.values():
+        if s.type == "pwm":      # hobby RC servos: 6 V, 1.5-2 A at stall
+            assert s.voltage_V == 6.0 and 1.5 <= s.stall_current_A <= 2.0
+        else:                    # the X-class bus servos of the HOAP-1 rebuild: 12 V, 2.3 A
+            assert s.voltage_V == 12.0 and s.stall_current_A == pytest.approx(2.3)
+        k = motor_constant(s)
+        assert s.stall_torque_Nm ** 2 / k ** 2 == pytest.approx(s.voltage_V * s.stall_current_A, rel=1e-12)
+    k = motor_constants(robot)
+    assert k.shape == (robot.dof,) and np.all(np.isfinite(k)) and np.all(k > 0)
 
 
 # --------------------------------------------------------------------------- looks

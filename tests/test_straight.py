@@ -1,4 +1,6 @@
-"""The straight-legged planner (Kurazume Secs. III–IV) against the paper's simulation (Figs. 10–16)."""
+"""The straight-legged planner (Kurazume Secs. III–IV) against the paper's simulation (Figs. 10–16, Table I)."""
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -9,18 +11,34 @@ from planners.straight import (
     PLANNER, SIDES, _leg_points, bound_acceleration, leg_distance, probe_moves, reach_heights, smooth_cover,
 )
 from planners.evaluate import support_leg
+from planners.presets import parse_preset
 from planners.sway import start_walk
 from planners.sway_compensation import natural_sway_width
 from robots import load_robot
+from robots.geometry import crouch_com_height
+
+PRESETS = Path(__file__).resolve().parent.parent / "static" / "presets"
+LOW_WAIST_RATIO = 0.85   # Fig. 8 "keeps the low waist position and bends the knee joints": hip–ankle 0.85 of the leg
+
+
+def _low_waist(robot) -> float:
+    """COG height [m] of the conventional pattern: the crouch whose hip–ankle distance is 0.85 of the stretched
+    leg (a standing knee of about 116°, about 120° in single support), to the millimetre."""
+    return round(crouch_com_height(robot, LOW_WAIST_RATIO), 3)
+
+
+def _sway_width(robot) -> float:
+    """The sway width that keeps the ZMP nearest the sole centres at the paper's 2 s per step."""
+    return round(natural_sway_width(com_height=_low_waist(robot), step_period=2.0, double_support_ratio=0.2,
+                                    tread=robot.tread), 3)
 
 
 @pytest.fixture(scope="module")
 def paper():
-    """HOAP-1 at the paper's settings: 4 s walking period, 100 iterations, 500 rad/s² (dt coarsened to 20 ms)."""
+    """HOAP-1 at the paper's settings: 4 s walking period, 100 iterations, 500 rad/s², both patterns starting
+    from the conventional low waist (dt coarsened to 20 ms)."""
     robot = load_robot("hoap1")
-    W = natural_sway_width(com_height=robot.stand_com_height, step_period=2.0, double_support_ratio=0.2,
-                           tread=robot.tread)
-    common = dict(n_steps=6, step_period=2.0, sway_width=round(W, 3), dt=0.02)
+    common = dict(n_steps=6, step_period=2.0, sway_width=_sway_width(robot), dt=0.02, com_height=_low_waist(robot))
     sway = plan(robot, "sway", common)
     heights = {}
 
@@ -78,12 +96,39 @@ def test_figs14_to_16_knee_indices_and_torque_are_smaller(paper):
     assert straight.metrics["knee_angle_max_deg"] > sway.metrics["knee_angle_max_deg"] + 20
 
 
-def test_energy_per_cycle_is_reported_for_both_patterns(paper):
-    # Table I's 13.3 J -> 6.5 J is the paper's measured claim; here the mechanical energy
-    # sum |tau qdot| of one cycle must at least be a positive part of the whole walk's.
+def test_conventional_pattern_bends_the_knee_to_about_120_degrees(paper):
+    _, sway, _, _ = paper
+    assert 110.0 <= sway.metrics["knee_angle_max_deg"] <= 130.0
+    assert np.ptp(sway.com[_cycle(sway), 2]) < 1e-5                     # and keeps the waist low and level
+
+
+def test_table1_straight_legs_halve_the_actuators_energy_per_cycle(paper):
+    """Table I: 13.3 J → 6.5 J (ratio 0.49) for all actuators in one walking cycle.  A slow walk's servos spend
+    their energy mostly as the Joule heat of holding torque, Σ∫τ²/k_m² dt; the mechanical Σ∫|τ q̇| dt alone
+    is about the same for both patterns (reported, not asserted)."""
     _, sway, straight, _ = paper
+    el = {k: p.metrics["electrical_energy_cycle_J"] for k, p in (("sway", sway), ("straight", straight))}
+    mech = {k: p.metrics["energy_cycle_J"] for k, p in (("sway", sway), ("straight", straight))}
+    print(f"\nenergy per cycle, electrical: {el['sway']:.1f} J → {el['straight']:.1f} J "
+          f"({el['straight'] / el['sway']:.2f}); mechanical: {mech['sway']:.2f} J → {mech['straight']:.2f} J")
+    assert el["straight"] <= 0.65 * el["sway"], (el, mech)
     for p in (sway, straight):
-        assert 0.0 < p.metrics["energy_cycle_J"] < p.metrics["energy_J"]
+        assert 0.0 < p.metrics["energy_cycle_J"] < p.metrics["electrical_energy_cycle_J"]
+        assert p.metrics["electrical_energy_cycle_J"] < p.metrics["electrical_energy_J"]
+
+
+def test_kurazume_presets_start_both_patterns_from_the_conventional_low_waist():
+    robot = load_robot("hoap1")
+    docs = {}
+    for path in sorted(PRESETS.glob("*kurazume_hoap1*.json")):
+        preset = parse_preset(path.read_bytes(), source=path.name)
+        docs[preset.planner] = preset.params
+    assert set(docs) == {"sway", "straight"}
+    for params in docs.values():
+        assert params["com_height"] == pytest.approx(_low_waist(robot), abs=1e-9)
+        assert params["step_period"] == 2.0 and params["iterations"] == 100
+        assert params["sway_width"] == pytest.approx(_sway_width(robot), abs=1e-9)
+    assert docs["straight"]["knee_acc_max"] == 500.0
 
 
 @pytest.mark.parametrize("bad", [dict(knee_acc_max=0.0), dict(index="torque"), dict(delta_h=0.5),

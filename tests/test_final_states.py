@@ -1,0 +1,98 @@
+"""Planner ``final-states`` (Furuta strategy II): Tables 2 and 3, Fig. 24 step lengths, Fig. 14 foot width."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from planners import InfeasiblePlanError, ParamError, plan
+from planners import final_states as fs
+from planners.pendulum_gait import leg_layout
+from robots import load_robot
+
+
+@pytest.fixture(scope="module")
+def mk3():
+    return load_robot("mk3")
+
+
+def steady_lengths(p) -> list[float]:
+    return [st["step_length_m"] for st in p.info["steps"][1:-1]]
+
+
+def test_table3_rows_give_their_step_lengths(mk3):
+    """Fig. 24 (0.6 s period): the three rows of Table 3 walk about 11, 34 and 54 mm, in that order."""
+    out = {}
+    for row, mm in (("11mm", 11), ("34mm", 34), ("54mm", 54)):
+        p = plan(mk3, "final-states", {"final_state": row, "step_period": 0.6, "n_steps": 6})
+        lengths = steady_lengths(p)
+        assert max(lengths) - min(lengths) < 1e-4
+        assert lengths[0] == pytest.approx(mm / 1000, abs=0.0015)
+        out[row] = lengths[0]
+        # the footprints themselves are that far apart
+        xs = sorted({round(f.x, 6) for f in p.footsteps})
+        assert np.diff(xs).max() == pytest.approx(lengths[0], abs=1e-4)
+        assert p.series["zmp_margin_m"][p.support != "double"].min() > 0
+    assert out["11mm"] < out["34mm"] < out["54mm"]
+
+
+def test_table_convention_round_trip_and_exchange():
+    th, w = fs.table_to_b1(*fs.TABLE3["54mm"])
+    back = fs.b1_to_table(th, w)
+    assert np.allclose(back[0], fs.TABLE3["54mm"][0]) and np.allclose(back[1], fs.TABLE3["54mm"][1])
+    a, b = fs.relabel(*fs.relabel(th, w))
+    assert np.allclose(a, th) and np.allclose(b, w)
+    # Table 3's rates turn every link alike: the relabelled state has the same pattern
+    assert np.allclose(fs.relabel(th, w)[1], w)
+
+
+def test_landing_posture_puts_the_foot_on_the_floor(mk3):
+    sup, sw = leg_layout(mk3, "left"), leg_layout(mk3, "right")
+    for row in ("11mm", "34mm", "54mm"):
+        th, _ = fs.table_to_b1(*fs.TABLE3[row])
+        land = fs.landing_posture(sup, sw, th)
+        x0, _ = fs.stance(sup, sw, th)
+        x1, z1 = fs.stance(sup, sw, land)
+        assert abs(z1) < 1e-9 and x1 == pytest.approx(x0, abs=1e-9)
+        assert np.max(np.abs(np.degrees(land - th))) < 5.0
+
+
+def test_stamping_needs_a_3cm_foot(mk3):
+    """Fig. 14: the lateral ZMP of stamping moves over less than 3 cm, so a 3 cm wide foot suffices;
+    Mk.3's 6 cm sole holds it."""
+    p = plan(mk3, "final-states", {"final_state": "stamp", "n_steps": 6})
+    for side in ("left", "right"):
+        m = p.support == side
+        lat = p.zmp[m, 1] - p.feet[side][m, 1]
+        assert np.ptp(lat) < 0.030
+        assert np.max(np.abs(lat)) < 0.5 * mk3.sole_width
+    assert np.ptp([f.x for f in p.footsteps]) < 1e-6      # stepping on the spot
+
+
+def test_custom_defaults_equal_the_34mm_row(mk3):
+    a = plan(mk3, "final-states", {"final_state": "custom", "n_steps": 4})
+    b = plan(mk3, "final-states", {"final_state": "34mm", "n_steps": 4})
+    assert np.allclose(a.q, b.q)
+    c = plan(mk3, "final-states", {"final_state": "custom", "n_steps": 4, "theta_f_1": 12.0})
+    assert not np.allclose(c.q, b.q)
+
+
+def test_out_of_range_final_states(mk3):
+    with pytest.raises(ParamError, match="theta_f_1"):
+        plan(mk3, "final-states", {"final_state": "custom", "theta_f_1": 40})
+    with pytest.raises(ParamError, match="theta_f_4"):
+        plan(mk3, "final-states", {"final_state": "custom", "theta_f_4": 179, "theta_f_5": 175})
+    with pytest.raises(InfeasiblePlanError, match=r"between \d+ and \d+ deg/s"):
+        plan(mk3, "final-states", {"final_state": "custom", **{f"dtheta_f_{i}": 150 for i in (1, 2, 4, 5)}})
+    with pytest.raises(ParamError):
+        plan(mk3, "final-states", {"final_state": "99mm"})
+
+
+def test_mk5_walks(tmp_path):
+    p = plan("mk5", "final-states", {"final_state": "54mm", "step_period": 0.7})
+    assert np.all(np.isfinite(p.q))
+    assert p.series["zmp_margin_m"][p.support != "double"].min() > 0
+    assert p.warnings == []
+    assert steady_lengths(p)[0] == pytest.approx(0.051, abs=0.002)
+    assert math.isfinite(p.metrics["energy_J"])

@@ -1,0 +1,110 @@
+"""Planner ``vip`` (Furuta strategy I): ZMP of Fig. 20, σ of Eqs. 21–23, start and stop, Mk.5 of Fig. 22."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from planners import InfeasiblePlanError, ParamError, plan
+from robots import load_robot
+
+
+@pytest.fixture(scope="module")
+def mk3():
+    return load_robot("mk3")
+
+
+@pytest.fixture(scope="module")
+def walk(mk3):
+    return plan(mk3, "vip", {"n_steps": 8})
+
+
+def sole_frame_zmp(p, side):
+    """ZMP of the single supports on ``side`` in its sole frame: (forward, inward) [m]."""
+    m = p.support == side
+    d = p.zmp[m] - p.feet[side][m, :2]
+    yaw = p.feet[side][m, 3]
+    fwd = np.cos(yaw) * d[:, 0] + np.sin(yaw) * d[:, 1]
+    lat = -np.sin(yaw) * d[:, 0] + np.cos(yaw) * d[:, 1]
+    return fwd, (-lat if side == "left" else lat)
+
+
+def test_single_support_zmp_as_fig20(walk, mk3):
+    """Fig. 20: single-support ZMP within −30…30 mm sagittally and 0…20 mm laterally (inwards of the sole centre)."""
+    for side in ("left", "right"):
+        fwd, inward = sole_frame_zmp(walk, side)
+        assert fwd.min() > -0.030 and fwd.max() < 0.030
+        assert inward.min() > -0.003 and inward.max() < 0.020
+        assert np.all(np.abs(fwd) < 0.5 * mk3.sole_length) and np.all(np.abs(inward) < 0.5 * mk3.sole_width)
+    assert walk.warnings == []
+
+
+def test_model_end_lean_matches_sigma(walk):
+    """θ1(T) of the linear model = −σ θ1s for every step that starts leaning (Eq. 23's reading of Eq. 21)."""
+    steps = walk.info["steps"]
+    for st in steps[1:]:
+        assert st["theta1_T_model_deg"] == pytest.approx(-st["sigma"] * st["theta1s_deg"], abs=1e-6)
+
+
+def test_sigma_one_repeats_steps(walk):
+    steady = [st for st in walk.info["steps"] if st["sigma"] is not None and abs(st["sigma"] - 1) < 1e-9]
+    assert len(steady) >= 3
+    lengths = [st["step_length_m"] for st in steady]
+    assert max(lengths) - min(lengths) < 1e-4
+    assert lengths[0] == pytest.approx(0.04, abs=0.002)
+    # two steady steps on the same foot, each after a steady step, have the same joint trajectory
+    ss = walk.info["single_support_s"]
+    k = [st["step"] for st in steady]
+    a, b = k[1], k[3]
+    ia = (walk.t >= ss[a - 1][0] + 0.015) & (walk.t < ss[a - 1][1] - 0.015)
+    ib = (walk.t >= ss[b - 1][0] + 0.015) & (walk.t < ss[b - 1][1] - 0.015)
+    n = min(ia.sum(), ib.sum())
+    assert np.allclose(walk.q[ia][:n], walk.q[ib][:n], atol=1e-5)
+
+
+@pytest.mark.parametrize("sigma,grows", [(1.1, True), (0.9, False)])
+def test_sigma_changes_step_length(mk3, sigma, grows):
+    p = plan(mk3, "vip", {"n_steps": 9, "sigma": sigma, "ramp_steps": 2, "step_length": 0.03})
+    steady = [st["step_length_m"] for st in p.info["steps"] if st["sigma"] == pytest.approx(sigma)]
+    assert len(steady) >= 3
+    diffs = np.diff(steady)
+    assert np.all(diffs > 0) if grows else np.all(diffs < 0)
+
+
+def test_ramp_to_zero_ends_at_rest(walk):
+    last = walk.info["steps"][-1]
+    assert last["sigma"] == 0.0 and abs(last["step_length_m"]) < 1e-4
+    v = np.diff(walk.base[-2:, :3], axis=0) / walk.dt
+    assert np.max(np.abs(v)) < 1e-3
+    assert np.max(np.abs(np.diff(walk.q[-2:], axis=0))) / walk.dt < 1e-2
+    # first and last footprints of each side are side by side
+    fl, fr = walk.feet["left"][-1], walk.feet["right"][-1]
+    assert abs(fl[0] - fr[0]) < 1e-4
+
+
+def test_required_speed_and_kick_reported(walk):
+    for st in walk.info["steps"]:
+        assert st["dtheta1s_rad_s"] >= 0 and math.isfinite(st["kick_force_N"])
+    assert walk.series["kick_force_N"].shape == (walk.n,)
+    assert np.count_nonzero(walk.series["kick_force_N"]) == len(walk.info["steps"])
+
+
+def test_mk5_walks_fig22():
+    """Mk.5, 0.7 s period, its 50 mm maximum step: start, steady, stop without NaN, ZMP in the sole, no warnings."""
+    p = plan("mk5", "vip", {"step_period": 0.7, "step_length": 0.05, "n_steps": 8})
+    assert np.all(np.isfinite(p.q)) and np.all(np.isfinite(p.zmp))
+    single = p.support != "double"
+    assert p.series["zmp_margin_m"][single].min() > 0
+    assert p.warnings == []
+    steady = [st["step_length_m"] for st in p.info["steps"] if st["sigma"] == 1.0]
+    assert steady and steady[0] == pytest.approx(0.05, abs=0.002)
+
+
+def test_bad_input(mk3):
+    with pytest.raises(ParamError):
+        plan(mk3, "vip", {"sigma": 3.0})
+    with pytest.raises(ParamError):
+        plan(mk3, "vip", {"step_period": 0.05})
+    with pytest.raises(InfeasiblePlanError, match="lean"):
+        plan(mk3, "vip", {"sigma": 1.5, "n_steps": 20, "step_length": 0.08})
