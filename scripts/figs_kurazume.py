@@ -169,7 +169,7 @@ def fig12(data: dict[str, Any], out: Path) -> Path:
 
 
 def fig13(data: dict[str, Any], out: Path) -> Path:
-    """Fig. 13: total power over one walking cycle — electrical Σ(|τ q̇| + τ²/k_m²) and mechanical Σ|τ q̇|."""
+    """Fig. 13: total power over one walking cycle, electrical Σ(|τ q̇| + τ²/k_m²) and mechanical Σ|τ q̇|."""
     sw, st = data["sway"], data["straight"]
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
     for p, style in ((sw, SWAY_STYLE), (st, STRAIGHT_STYLE)):
@@ -252,9 +252,9 @@ def table1(data, out):
              f"{el(st) / el(sw):.2f}", f"{mech(st) / mech(sw):.2f}"]]
     fig, ax = plt.subplots(figsize=(10, 2.4))
     ax.axis("off")
-    tab = ax.table(cellText=rows, colLabels=["walking pattern (model HOAP-1)", "paper (HOAP-1)",
-                                             "ours: electrical Σ∫(|τ q̇| + τ²/k_m²) dt", "ours: mechanical Σ∫|τ q̇| dt"],
-                   loc="center", cellLoc="left", colWidths=[0.34, 0.22, 0.25, 0.19])
+    labels = ["walking pattern (model HOAP-1)", "paper (HOAP-1)", "ours: electrical Σ∫(|τ q̇| + τ²/k_m²) dt",
+              "ours: mechanical Σ∫|τ q̇| dt"]
+    tab = ax.table(cellText=rows, colLabels=labels, loc="center", cellLoc="left", colWidths=[0.34, 0.22, 0.25, 0.19])
     tab.auto_set_font_size(False)
     tab.set_fontsize(8)
     tab.scale(1, 1.4)

@@ -114,7 +114,8 @@ def test_metrics_and_series_of_a_walk(walk):
     n = p.n
     for key in ("zmp_error_rms_m", "zmp_error_max_m", "zmp_margin_min_m", "ksi_mean", "kti_mean",
                 "knee_angle_max_deg", "knee_torque_rms_Nm", "energy_J", "energy_cycle_J", "electrical_energy_J",
-                "electrical_energy_cycle_J", "waist_height_range_m", "joint_speed_max_rad_s", "iterations_run", "converged", "plan_time_s"):
+                "electrical_energy_cycle_J", "waist_height_range_m", "joint_speed_max_rad_s", "iterations_run",
+                "converged", "plan_time_s"):
         assert key in p.metrics
     assert p.metrics["zmp_error_rms_m"] <= p.metrics["zmp_error_max_m"]
     for name in ("zmp_single_mass_x", "waist_height", "knee_angle_deg", "ksi", "kti", "knee_torque_Nm",

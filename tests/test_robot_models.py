@@ -126,9 +126,9 @@ def test_leg_joint_names_axes_and_zero_orientation(robot):
         assert robot.model.frames[leg.frame_id].name == prefix + "sole"
 
 
-def test_six_dof_legs_have_intersecting_hip_and_ankle_axes(robot):
-    if robot.name == "mk1":
-        pytest.skip("Mk.1 has 5-joint legs with offset axes")
+@pytest.mark.parametrize("name", [n for n in SHIPPED_ROBOTS if n != "mk1"])  # Mk.1: offsets, tested below
+def test_six_dof_legs_have_intersecting_hip_and_ankle_axes(name):
+    robot = load_robot(name)
     data = zero_pose(robot)
     hips = {}
     for side, leg in robot.legs.items():
