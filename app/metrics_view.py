@@ -83,7 +83,7 @@ def status_markdown(plan: Any, *, final: bool) -> str:
         bits.append(f"planned in {format_value(m['plan_time_s'], 1000.0, 0)} ms")
     state = "**Plan ready**" if final else "**First result**, refining…"
     n_warn = len(getattr(plan, "warnings", []) or [])
-    warn = f" · **{n_warn} limit warning{'s' if n_warn != 1 else ''} ** (Metrics tab)" if n_warn else ""
+    warn = f" · **{n_warn} limit warning{'s' if n_warn != 1 else ''}** (Metrics tab)" if n_warn else ""
     return f"{state}: " + ", ".join(bits) + warn if bits else state + warn
 
 

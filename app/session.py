@@ -190,9 +190,9 @@ class Session:
                 return
             self.panel.progress.value = float(5.0 + 95.0 * max(0.0, min(1.0, progress.fraction)))
             bits = [progress.message] if progress.message else []
-            if progress.iteration is not None:
+            if not bits and progress.iteration is not None:
                 bits.append(f"iteration {progress.iteration}")
-            if progress.zmp_error is not None and math.isfinite(progress.zmp_error):
+            if not bits and progress.zmp_error is not None and math.isfinite(progress.zmp_error):
                 bits.append(f"max ZMP error {1000 * progress.zmp_error:.2f} mm")
             self.panel.status.content = "Planning: " + (", ".join(bits) if bits else "…")
 

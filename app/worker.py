@@ -14,9 +14,13 @@ Rules (each session is one ``key``):
 
 A request runs in up to two stages: when the planner has an ``iterations``
 parameter that may be 0, first the analytic plan (``iterations = 0``), at
-once, then the full plan with progress reports; intermediate motions that a
+once, then the full plan with progress reports.  First stages go before
+second stages: when other tabs are waiting, a finished first stage queues
+its second stage behind them, so under load every tab sees its edit's first
+result before any tab gets its refinement.  Intermediate motions that a
 planner reports (:class:`planners.Progress` ``.motion``) are evaluated and
-delivered at most every ``stream_interval`` seconds.
+delivered at most every ``stream_interval`` seconds, and only while no
+other tab is waiting.
 """
 from __future__ import annotations
 
@@ -60,6 +64,7 @@ class _Job:
     superseded: bool = False
     stage: str = "waiting"          # waiting | quick | iterate
     started: float = 0.0
+    streamed_first: bool = False
 
 
 class PlanningPool:
@@ -75,6 +80,7 @@ class PlanningPool:
         self._cond = threading.Condition()
         self._pending: dict[Hashable, PlanRequest] = {}
         self._ready: collections.deque[Hashable] = collections.deque()
+        self._refine: collections.OrderedDict[Hashable, _Job] = collections.OrderedDict()
         self._running: dict[Hashable, _Job] = {}
         self._stopping = False
         self.completed = 0
@@ -92,6 +98,8 @@ class PlanningPool:
             if self._stopping:
                 return
             self._pending[key] = request
+            if self._refine.pop(key, None) is not None:
+                self.cancelled += 1
             job = self._running.get(key)
             if job is not None:
                 job.superseded = True
@@ -105,6 +113,7 @@ class PlanningPool:
         """Drop ``key``'s pending request and cancel its running one (a tab that closed)."""
         with self._cond:
             self._pending.pop(key, None)
+            self._refine.pop(key, None)
             try:
                 self._ready.remove(key)
             except ValueError:
@@ -117,11 +126,11 @@ class PlanningPool:
     def busy(self, key: Hashable) -> bool:
         """Whether ``key`` has a request waiting or running."""
         with self._cond:
-            return key in self._pending or key in self._running
+            return key in self._pending or key in self._running or key in self._refine
 
     def idle(self) -> bool:
         with self._cond:
-            return not self._pending and not self._running
+            return not self._pending and not self._running and not self._refine
 
     def shutdown(self, timeout: float = 5.0) -> None:
         """Cancel everything and stop the workers."""
@@ -129,6 +138,7 @@ class PlanningPool:
             self._stopping = True
             self._pending.clear()
             self._ready.clear()
+            self._refine.clear()
             for job in self._running.values():
                 job.cancel.set()
             self._cond.notify_all()
@@ -137,27 +147,39 @@ class PlanningPool:
             t.join(max(0.0, deadline - time.monotonic()))
 
     # -- workers -----------------------------------------------------------
+    def _next(self) -> _Job | None:
+        """The next job: a new request (round robin over keys), else a queued second stage. Holds the lock."""
+        while self._ready:
+            key = self._ready.popleft()
+            request = self._pending.pop(key, None)
+            if request is not None:
+                return _Job(key, request, started=time.monotonic())
+        if self._refine:
+            key, job = self._refine.popitem(last=False)
+            job.started = time.monotonic()
+            return job
+        return None
+
     def _loop(self) -> None:
         while True:
             with self._cond:
-                while not self._stopping and not self._ready:
+                job = None
+                while not self._stopping:
+                    job = self._next()
+                    if job is not None:
+                        break
                     self._cond.wait()
-                if self._stopping:
+                if self._stopping or job is None:
                     return
-                key = self._ready.popleft()
-                request = self._pending.pop(key, None)
-                if request is None:
-                    continue
-                job = _Job(key, request, started=time.monotonic())
-                self._running[key] = job
+                self._running[job.key] = job
             try:
                 self._run(job)
             finally:
                 with self._cond:
-                    self._running.pop(key, None)
-                    if key in self._pending and key not in self._ready:
-                        self._ready.append(key)   # at the back: the other keys go first
-                        self._cond.notify()
+                    self._running.pop(job.key, None)
+                    if job.key in self._pending and job.key not in self._ready:
+                        self._ready.append(job.key)   # at the back: the other keys go first
+                    self._cond.notify()
 
     def _plan(self, *args: Any, **kwargs: Any) -> Any:
         fn = self._plan_fn or registry.plan
@@ -167,18 +189,23 @@ class PlanningPool:
         req = job.request
         try:
             spec = registry.get_planner(req.planner)
-            quick = _quick_values(spec, req.values) if req.quick_first else None
-            if quick is not None:
-                job.stage = "quick"
-                result = self._plan(req.robot, spec, quick, cancel=job.cancel)
-                _call(req.on_result, result, False, req.seq)
-                with self._cond:
-                    if job.superseded:
-                        self.cancelled += 1
-                        return
-                    job.stage = "iterate"
-            else:
-                job.stage = "quick"       # single stage: allowed to finish unless it runs long
+            if job.stage == "waiting":
+                quick = _quick_values(spec, req.values) if req.quick_first else None
+                if quick is not None:
+                    job.stage = "quick"
+                    result = self._plan(req.robot, spec, quick, cancel=job.cancel)
+                    _call(req.on_result, result, False, req.seq)
+                    with self._cond:
+                        if job.superseded or job.key in self._pending:
+                            self.cancelled += 1
+                            return
+                        job.stage = "iterate"
+                        job.streamed_first = True
+                        if self._ready and not self._stopping:
+                            self._refine[job.key] = job      # the other tabs' first results go first
+                            return
+                else:
+                    job.stage = "quick"       # single stage: allowed to finish unless it runs long
             result = self._plan(req.robot, spec, req.values, cancel=job.cancel,
                                 on_progress=self._progress_relay(job, spec))
             self.completed += 1
@@ -197,14 +224,15 @@ class PlanningPool:
 
     def _progress_relay(self, job: _Job, spec: Any) -> Callable[[Any], None]:
         req = job.request
-        last = [0.0]
+        # after a first-stage result, the next intermediate motion is worth evaluating only a while later
+        last = [time.monotonic() if job.streamed_first else 0.0]
         params: list[dict[str, Any] | None] = [None]
 
         def relay(progress: Any) -> None:
             _call(req.on_progress, progress, req.seq)
             motion = getattr(progress, "motion", None)
             now = time.monotonic()
-            if motion is None or req.on_result is None or now - last[0] < self.stream_interval:
+            if motion is None or req.on_result is None or now - last[0] < self.stream_interval or self._ready:
                 return
             last[0] = now
             try:
@@ -219,6 +247,7 @@ class PlanningPool:
                 raise
             except Exception:
                 return                    # an intermediate motion that cannot be evaluated is simply not shown
+            last[0] = time.monotonic()
             _call(req.on_result, partial, False, req.seq)
 
         return relay

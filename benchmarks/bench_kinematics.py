@@ -12,8 +12,9 @@ steps with a lifted swing foot, lateral sway, bent knees) is solved with
 * the same loop with pinocchio Newton IK for every leg.
 
 It prints the medians, their ratio, and the time of ``inverse_dynamics``
-per 1,000 frames.  Aims: batched IK + ZMP under 5 ms per 1,000 frames and at
-least 5 times faster than the loop.
+(batched Newton–Euler) per 1,000 frames; ``benchmarks.bench_evaluate``
+compares it with the per-frame pinocchio loop.  Aims: batched IK + ZMP
+under 5 ms per 1,000 frames and at least 5 times faster than the loop.
 
     python -m benchmarks.bench_kinematics [--repeat N]
 """
@@ -151,12 +152,12 @@ def main(argv: list[str] | None = None) -> None:
                      f"{slow_pin * 1e3:.1f}", f"{slow_pin / fast:.0f}x", f"{agree:.1e}",
                      "yes" if fast < AIM_S and slow / fast >= AIM_RATIO else "NO"])
         q, _ = whole_body_ik(robot, base, feet)
-        dyn, _ = median_time(lambda: inverse_dynamics(robot, base, q, DT, support, feet), repeat=3, warmup=1)
-        dyn_rows.append([name, f"{dyn * 1e3:.1f}"])
+        dyn, _ = median_time(lambda: inverse_dynamics(robot, base, q, DT, support, feet), repeat=args.repeat, warmup=1)
+        dyn_rows.append([name, f"{dyn * 1e3:.2f}"])
     print_table(f"leg IK + multi-body ZMP, {N_FRAMES} frames (aim: < {AIM_S * 1e3:.0f} ms and >= {AIM_RATIO:.0f}x the loop)",
                 ["robot", "batched ms", "p95 ms", "loop ms", "ratio", "pin-IK loop ms", "ratio", "|zmp diff| m", "aim met"],
                 rows)
-    print_table(f"inverse dynamics (pinocchio RNEA per frame), {N_FRAMES} frames", ["robot", "ms"], dyn_rows)
+    print_table(f"inverse dynamics (batched Newton–Euler), {N_FRAMES} frames", ["robot", "ms"], dyn_rows)
 
 
 if __name__ == "__main__":

@@ -107,7 +107,8 @@ class Probe:
 
     def _watch(self, msg: dict, now: float) -> None:
         kind = msg.get("type", "")
-        if kind == "LineSegmentsMessage" and msg.get("name") == "/traces/zmp":
+        if msg.get("name") == "/traces/zmp" and (kind == "LineSegmentsMessage" or (
+                kind == "SceneNodeUpdateMessage" and "points" in (msg.get("updates") or {}))):
             with self._cv:
                 self.trace_times.append(now)
                 self._cv.notify_all()
@@ -256,6 +257,9 @@ def main(argv: list[str] | None = None) -> None:
     print(f"  {'planner':<10} {'first p50':>10} {'first p95':>10} {'ready p50':>10} {'ready p95':>10}  n")
     for name in names:
         first, ready = latency(name, args.samples, toy=args.toy)
+        if not first or not ready:
+            print(f"  {name:<10} no answer (first {len(first)}, ready {len(ready)} of {args.samples})")
+            continue
         print(f"  {name:<10} {1000 * statistics.median(first):10.0f} {1000 * _pct(first, 0.95):10.0f} "
               f"{1000 * statistics.median(ready):10.0f} {1000 * _pct(ready, 0.95):10.0f}  {len(first)}")
     if args.skip_load or not names:

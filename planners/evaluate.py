@@ -5,7 +5,9 @@ package, so every planner is judged by the same code:
 
 * COM: ``robots.kinematics.center_of_mass``; ZMP: ``robots.zmp.multibody_zmp``
   (Kurazume Eqs. 7–8 with the rotational terms); the single-mass ZMP of that
-  COM (``robots.zmp.zmp_from_com``, Eq. 1) as a plot series;
+  COM (``robots.zmp.zmp_from_com``, Eq. 1) as a plot series — these, the
+  knee indices, the sole positions and the torques below all come from one
+  pass of kinematics (``robots.walk_analysis.analyse_walk``);
 * the support polygon (the support sole, or the convex hull of both soles in
   double support, :mod:`planners.support_polygon`) and the signed margin of
   the ZMP in it;
@@ -37,10 +39,11 @@ from typing import Any
 import numpy as np
 
 from robots.actuators import motor_constants
-from robots.dynamics import electrical_energy, electrical_power, energy, inverse_dynamics
-from robots.indices import knee_angle_deg, knee_stretch_index, knee_torque_index
-from robots.kinematics import center_of_mass, frame_poses
-from robots.zmp import multibody_zmp, zmp_from_com
+from robots.dynamics import electrical_energy, electrical_power, energy
+from robots.indices import knee_angle_deg
+from robots.kinematics import frame_poses
+from robots.walk_analysis import analyse_walk
+from robots.zmp import zmp_from_com
 
 from .errors import PlannerError
 from .gait import GaitPlan, Motion
@@ -123,15 +126,20 @@ def joint_warnings(robot: Any, t: np.ndarray, q: np.ndarray, qdot: np.ndarray) -
     return out
 
 
-def sole_warnings(robot: Any, t: np.ndarray, base: np.ndarray, q: np.ndarray,
-                  feet: dict[str, np.ndarray]) -> tuple[list[str], float]:
+def sole_warnings(robot: Any, t: np.ndarray, base: np.ndarray, q: np.ndarray, feet: dict[str, np.ndarray],
+                  soles: dict[str, np.ndarray] | None = None) -> tuple[list[str], float]:
     """Words for soles that the joint trajectory does not bring to their planned place (unreachable
-    targets: a stretched knee, Eq. 21), and the largest such distance [m]."""
+    targets: a stretched knee, Eq. 21), and the largest such distance [m].
+
+    ``soles[side] (N, 3)``: the model's sole positions when known already (else from ``base``, ``q``)."""
     out = []
     worst = 0.0
     for side in SIDES:
-        _, p = frame_poses(robot, [robot.legs[side].frame_id], base, q)
-        miss = np.linalg.norm(p[:, 0] - feet[side][:, :3], axis=1)
+        if soles is None:
+            sole = frame_poses(robot, [robot.legs[side].frame_id], base, q)[1][:, 0]
+        else:
+            sole = soles[side]
+        miss = np.linalg.norm(sole - feet[side][:, :3], axis=1)
         worst = max(worst, float(miss.max()))
         runs = intervals(miss > SOLE_TOLERANCE)
         for i0, i1 in runs[:MAX_REPORTS]:
@@ -169,17 +177,15 @@ def evaluate(robot: Any, motion: Motion, *, planner: str, params: dict[str, Any]
     support = np.asarray(motion.support, dtype=object)
     zmp_ref = np.asarray(motion.zmp_ref, float)
 
-    com = center_of_mass(robot, base, q)
-    zmp = multibody_zmp(robot, base, q, dt)
+    walk = analyse_walk(robot, base, q, dt, list(support), feet)
+    com, zmp = walk.com, walk.zmp
     err = np.linalg.norm(zmp - zmp_ref, axis=1)
     margin = support_margin(zmp, feet, support, robot.sole_length, robot.sole_width)
     leg = support_leg(support, feet, zmp_ref)
     single = support != "double"
 
     knee = {s: knee_angle_deg(robot, s, q) for s in SIDES}
-    ksi = {s: knee_stretch_index(robot, s, base, q, zmp, com) for s in SIDES}
-    kti = {s: knee_torque_index(robot, s, base, q, dt) for s in SIDES}
-    dyn = inverse_dynamics(robot, base, q, dt, list(support), feet)
+    ksi, kti, dyn = walk.ksi, walk.kti, walk.dynamics
     tau, qdot = dyn.tau, dyn.qdot
     knee_col = {s: robot.column(robot.legs[s].knee) for s in SIDES}
     knee_tau = {s: tau[:, knee_col[s]] for s in SIDES}
@@ -232,7 +238,7 @@ def evaluate(robot: Any, motion: Motion, *, planner: str, params: dict[str, Any]
         series.setdefault(name, np.asarray(values, dtype=float))
     info = dict(motion.info)
     info.setdefault("cycle_s", [t0, t1])
-    soles, sole_miss = sole_warnings(robot, t, base, q, feet)
+    soles, sole_miss = sole_warnings(robot, t, base, q, feet, walk.soles)
     metrics["sole_error_max_m"] = sole_miss
     warnings = list(motion.warnings) + zmp_warnings(t, margin, support) + joint_warnings(robot, t, q, qdot) + soles
     return GaitPlan(

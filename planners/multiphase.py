@@ -167,8 +167,203 @@ def toe_mode(robot: Any, support: str, theta: np.ndarray, toe: float, eps: float
     return b_t / a_t, beta_eq, k
 
 
+LOCK_TIME = 0.03      # [s] the ankle comes to its lock over this time (the collision of Eq. 35, spread)
+SOLE_END_INSET = 0.002  # [m] the sole phase's ZMP arrives this far behind the toe edge
+TOE_INSET = 0.0002  # [m] the toe phase's ZMP this far behind the toe edge
+
+
+def _inner(layout, kappa):
+    """Angle [rad] between the shank and the ankle→hip line of a leg with the knee flexed by ``kappa``."""
+    return np.arctan2(layout.thigh * np.sin(kappa), layout.shank + layout.thigh * np.cos(kappa))
+
+
+def pivot_model(robot: Any, support: str, theta: np.ndarray, toe: float, eps: float = 1e-5) -> dict[str, float]:
+    """The robot about floor points at posture ``theta`` (5,): angular momenta per unit rate and COM levers."""
+    model = robot.model
+    data = model.createData()
+    sole = leg_layout(robot, support).sole
+    S, Tp = sole.copy(), sole + np.array([toe, 0.0, 0.0])
+
+    def config(dpsi: float, beta: float) -> np.ndarray:
+        th = np.array(theta, dtype=float)[None, :].copy()
+        th[0, 0] += dpsi + beta
+        th[0, 1] += dpsi + beta
+        q = single_support_joints(robot, support, th, support_pitch=np.array([beta]))
+        R, p = sole_pose(np.array([sole[0]]), np.array([sole[1]]), np.array([0.0]), np.array([beta]), toe)
+        p[:, 2] = sole[2]
+        return base_to_pinocchio(base_on_support(robot, q, support, R, p), q)[0]
+
+    q0 = config(0.0, 0.0)
+
+    def H(v, P):
+        pin.computeCentroidalMomentum(model, data, q0, v)
+        c = np.array(data.com[0])
+        return float(data.hg.angular[1] + np.cross(c - P, data.hg.linear)[1])
+
+    v_psi = pin.difference(model, config(-eps, 0.0), config(eps, 0.0)) / (2 * eps)
+    v_beta = pin.difference(model, config(0.0, -eps), config(0.0, eps)) / (2 * eps)
+    cx = lambda a, b: float(pin.centerOfMass(model, data, config(a, b))[0])  # noqa: E731
+    return {"a_sole": H(v_psi, S), "a_lock": H(v_psi, Tp), "a_toe": H(v_beta, Tp),
+            "x_psi": (cx(eps, 0.0) - cx(-eps, 0.0)) / (2 * eps), "x_beta": (cx(0.0, eps) - cx(0.0, -eps)) / (2 * eps),
+            "u0": cx(0.0, 0.0) - S[0], "mass": robot.mass, "g": float(-model.gravity.linear[2])}
+
+
+def _sagittal_single(pv, layout, s0, toe_phase, T_s, T_toe, psi_sf, rate_sf, bend, toe, tt, M, g, lock, d_tau=None, d_val=None):
+    th1_0, th2_0, w1_0, w2_0 = s0
+    kap0, dkap0 = th1_0 - th2_0, w1_0 - w2_0
+    inner0 = float(_inner(layout, kap0))
+    eps = 1e-6
+    dinner = float((_inner(layout, kap0 + eps) - _inner(layout, kap0 - eps)) / (2 * eps))
+    psi0, dpsi0 = th1_0 - inner0, w1_0 - dinner * dkap0
+    w2s = M * g * pv["x_psi"] / pv["a_sole"]
+    X = pv["x_psi"]
+    u_of = lambda psi: pv["u0"] + X * (psi - psi_sf)  # noqa: E731
+    sole = tt < T_s - 1e-9 if toe_phase else np.ones(tt.size, dtype=bool)
+    th1 = np.zeros(tt.size); th2 = np.zeros(tt.size); pitch = np.zeros(tt.size); H = np.zeros(tt.size)
+    if toe_phase:
+        end = (pv["u0"], X * rate_sf)
+        z_end = toe - SOLE_END_INSET
+    else:
+        end = (u_of(0.0), 0.0)
+        z_end = end[0]
+    ts = tt[sole]
+    dist = None if d_tau is None else (d_tau, d_val)
+    u, du, _, zp = sole_bvp(w2s, T_s, (u_of(psi0), X * dpsi0), end, z_end, ts, dist)
+    target = np.zeros(tt.size)
+    target[sole] = zp
+    kap = cubic(kap0, dkap0, bend, 0.0, T_s, ts)[0].ravel()
+    psi = psi_sf + (u - pv["u0"]) / X
+    th1[sole] = psi + _inner(layout, kap)
+    th2[sole] = th1[sole] - kap
+    H[sole] = pv["a_sole"] * du / X
+    if toe_phase:
+        tl = tt[~sole] - T_s
+        inb = tl < lock
+        psi_a = np.where(inb, psi_sf + rate_sf * (tl - tl ** 2 / (2 * lock)), psi_sf + rate_sf * lock / 2)
+        a_t = pv["a_toe"]
+        w2t = M * g * pv["x_beta"] / a_t
+        g0 = pv["u0"] - toe
+        f = np.array([M * g * g0 + pv["a_lock"] * rate_sf / lock, M * g * X * rate_sf, -M * g * X * rate_sf / (2 * lock)]) / a_t
+        b1, v1, _ = poly_pendulum(w2t, 0.0, 0.0, f, np.minimum(tl, lock))
+        F = M * g * (g0 + X * rate_sf * lock / 2) / a_t
+        b2, v2, _ = poly_pendulum(w2t, float(b1[-1]) if False else 0.0, 0.0, [F], np.maximum(tl - lock, 0.0))
+        # continuity at the end of the blend
+        bl, vl, _ = poly_pendulum(w2t, 0.0, 0.0, f, np.array([lock]))
+        b2, v2, _ = poly_pendulum(w2t, float(bl[0]), float(vl[0]), [F], np.maximum(tl - lock, 0.0))
+        beta = np.where(inb, b1, b2)
+        rate = np.where(inb, v1, v2)
+        gain = M * g / a_t
+        if d_tau is None:
+            dd = np.zeros(2)
+            dt_, dv_ = np.array([0.0, 1.0]), dd
+        else:
+            dt_, dv_ = d_tau - T_s, d_val
+        bi, vi = forced_response(w2t, gain, dt_, dv_ + TOE_INSET, tl)
+        beta, rate = beta + bi, rate + vi
+        target[~sole] = toe - TOE_INSET
+        th1[~sole] = psi_a + beta + float(_inner(layout, bend))
+        th2[~sole] = th1[~sole] - bend
+        pitch[~sole] = beta
+        H[~sole] = a_t * rate
+    return th1, th2, pitch, H, target
+
+
+def poly_pendulum(w2: float, x0: float, v0: float, poly: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """x, ẋ, ẍ of ``ẍ = ω² x + f(t)``, ``f = Σ poly[k] tᵏ``, from ``(x0, v0)`` at t = 0 (ω² > 0)."""
+    P = np.polynomial.Polynomial(np.asarray(poly, dtype=float))
+    part = P * 0.0
+    term, scale = P, 1.0 / w2
+    while term.degree() > 0 or abs(term.coef[0]) > 0:
+        part = part - term * scale
+        term, scale = term.deriv(2), scale / w2
+        if term.degree() == 0 and abs(term.coef[0]) == 0:
+            break
+    w = math.sqrt(w2)
+    t = np.asarray(t, dtype=float)
+    c = x0 - part(0.0)
+    d = (v0 - part.deriv(1)(0.0)) / w
+    ch, sh = np.cosh(w * t), np.sinh(w * t)
+    x = part(t) + c * ch + d * sh
+    v = part.deriv(1)(t) + w * (c * sh + d * ch)
+    a = part.deriv(2)(t) + w2 * (c * ch + d * sh)
+    return x, v, a
+
+
+def forced_response(w2: float, gain: float, t_d: np.ndarray, d: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """x, ẋ of ``ẍ = ω² x + gain · d(t)`` from rest at t = 0, ``d`` sampled at ``t_d`` (linear in between)."""
+    w = math.sqrt(w2)
+    t = np.asarray(t, dtype=float)
+    top = max(float(t.max()), 1e-9)
+    s = np.linspace(0.0, top, 8 * max(len(t_d), 8) + 1)
+    ds = np.interp(s, t_d, d)
+    fc, fs = np.cosh(w * s) * ds, np.sinh(w * s) * ds
+    h = s[1] - s[0]
+    Ic = np.concatenate([[0.0], np.cumsum(0.5 * h * (fc[1:] + fc[:-1]))])
+    Is = np.concatenate([[0.0], np.cumsum(0.5 * h * (fs[1:] + fs[:-1]))])
+    ic, is_ = np.interp(t, s, Ic), np.interp(t, s, Is)
+    ch, sh = np.cosh(w * t), np.sinh(w * t)
+    return gain / w * (sh * ic - ch * is_), gain * (ch * ic - sh * is_)
+
+
+def sole_bvp(w2: float, T: float, start: tuple[float, float], end: tuple[float, float], z_end: float,
+             t: np.ndarray, dist: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The sole phase as ``ü = ω² (u − z)`` from ``start`` = (u, u̇) to ``end`` in ``T``, ZMP ``z(s) = z_end + c2 s² + c3 s³``
+    with s = 1 − t/T (the ZMP arrives at ``z_end`` at rest); returns u, u̇, ü, z at ``t``."""
+    w = math.sqrt(w2)
+    def basis(k):
+        # z = s^k and its particular solution u = z + z''/ω², as polynomials in t
+        s = np.polynomial.Polynomial([1.0, -1.0 / T])
+        z = s ** k
+        return z, z + z.deriv(2) / w2
+    b2, b3 = basis(2), basis(3)
+    ch, sh = math.cosh(w * T), math.sinh(w * T)
+    A = np.array([[b2[1](0.0), b3[1](0.0), 1.0, 0.0],
+                  [b2[1].deriv(1)(0.0), b3[1].deriv(1)(0.0), 0.0, w],
+                  [b2[1](T), b3[1](T), ch, sh],
+                  [b2[1].deriv(1)(T), b3[1].deriv(1)(T), w * sh, w * ch]])
+    t = np.asarray(t, dtype=float)
+    if dist is None:
+        ud = dud = np.zeros(t.size)
+        udT, dudT = 0.0, 0.0
+    else:
+        ud, dud = forced_response(w2, w2, dist[0], dist[1], t)
+        e1, e2 = forced_response(w2, w2, dist[0], dist[1], np.array([T]))
+        udT, dudT = float(e1[0]), float(e2[0])
+    rhs = np.array([start[0] - z_end, start[1], end[0] - z_end - udT, end[1] - dudT])
+    c2, c3, C, D = np.linalg.solve(A, rhs)
+    zp = z_end + c2 * b2[0] + c3 * b3[0]
+    up = z_end + c2 * b2[1] + c3 * b3[1]
+    ech, esh = np.cosh(w * t), np.sinh(w * t)
+    u = up(t) + C * ech + D * esh + ud
+    du = up.deriv(1)(t) + w * (C * esh + D * ech) + dud
+    ddu = w2 * (u - zp(t) + (0.0 if dist is None else np.interp(t, dist[0], dist[1])))
+    return u, du, ddu, zp(t)
+
+
 def run(robot: Any, params: dict[str, Any], ctx: PlanContext) -> Motion:
     """Plan the walk (module docstring)."""
+    from robots.zmp import multibody_zmp
+    dist = None
+    hist = []
+    for it in range(int(PASSES)):
+        motion, targets = _plan_once(robot, params, ctx, dist)
+        z = multibody_zmp(robot, motion.base, motion.q, motion.dt)
+        if dist is None:
+            dist = np.zeros(motion.n)
+        worst = 0.0
+        for ii, tg, c0, f in targets:
+            s = (z[ii] - c0) @ f
+            dist[ii] += s - tg
+            worst = max(worst, float(np.abs(s - tg).max()))
+        hist.append(worst)
+    motion.history = hist
+    return motion
+
+
+PASSES = 4
+
+
+def _plan_once(robot: Any, params: dict[str, Any], ctx: PlanContext, dist) -> Motion:
     dt = float(params["dt"])
     T = float(params["step_period"])
     r = float(params["double_support_ratio"])
@@ -215,6 +410,9 @@ def run(robot: Any, params: dict[str, Any], ctx: PlanContext) -> Motion:
     rate_ti = collision_rate(bounds["L_s"], bounds["L_t"], bounds["theta_ti"], bounds["theta_sf"], rate_sf)
     ahead = np.array([th1_sf, th2_sf, 0.0, th2_sf, th1_sf])      # the swing leg reaching ahead, as in the toe phase
     w2_t, beta_eq, k_t = toe_mode(robot, "left", ahead, toe)
+    pv = pivot_model(robot, "left", ahead, toe)
+    psi_sf = th1_sf - _inner(legs["left"], bend)
+    lock = min(LOCK_TIME, 0.5 * T_toe)
     w_t = math.sqrt(w2_t)
     beta_rate0 = rate_ti / k_t                      # Eq. 35's rate, as the sole's pitch rate
     L_hip = math.hypot(hip_x_sf, legs["left"].shank * math.cos(th1_sf) + legs["left"].thigh * math.cos(th2_sf))
@@ -242,6 +440,7 @@ def run(robot: Any, params: dict[str, Any], ctx: PlanContext) -> Motion:
     ds_info: list[dict[str, Any]] = []
     warnings: list[str] = []
     transitions: list[tuple[int, str, np.ndarray]] = []
+    targets = []
     state = None
     S = S0
     pi = 1
@@ -257,25 +456,14 @@ def run(robot: Any, params: dict[str, Any], ctx: PlanContext) -> Motion:
         last = k == n - 1
         toe_phase = not last
         s0 = (crouch[0], crouch[1], 0.0, 0.0) if state is None else state[:4]
-        sole_t = tt < T_sole if toe_phase else np.ones(tt.size, dtype=bool)
-        th1 = np.zeros(tt.size)
-        th2 = np.zeros(tt.size)
-        pitch = np.zeros(tt.size)
-        H_model = np.zeros(tt.size)
-        if toe_phase:
-            a, w, _ = cubic(np.array(s0[:2]), np.array(s0[2:]), np.array([th1_sf, th2_sf]), np.array([rate_sf, rate_sf]),
-                            T_sole, tt[sole_t])
-            th1[sole_t], th2[sole_t] = a[:, 0], a[:, 1]
-            H_model[sole_t] = M * bounds["L_s"] ** 2 * w[:, 0]
-            tl = tt[~sole_t] - T_sole          # toe phase: the robot's pendulum about the toe from β = 0, β̇ of Eq. 35
-            beta = beta_eq + (0.0 - beta_eq) * np.cosh(w_t * tl) + beta_rate0 / w_t * np.sinh(w_t * tl)
-            rate_t = k_t * ((0.0 - beta_eq) * w_t * np.sinh(w_t * tl) + beta_rate0 * np.cosh(w_t * tl))
-            th1[~sole_t], th2[~sole_t], pitch[~sole_t] = th1_sf + beta, th2_sf + beta, beta
-            H_model[~sole_t] = M * bounds["L_t"] ** 2 * rate_t
+        sole_t = tt < T_sole - 1e-9 if toe_phase else np.ones(tt.size, dtype=bool)
+        if dist is None:
+            dtau = dval = None
         else:
-            a, w, _ = cubic(np.array(s0[:2]), np.array(s0[2:]), np.array(crouch), np.zeros(2), T_ss, tt)
-            th1, th2 = a[:, 0], a[:, 1]
-            H_model = M * bounds["L_s"] ** 2 * w[:, 0]
+            dtau, dval = tau[1:], dist[idx[pi][1:]]
+        th1, th2, pitch, H_model, tgt = _sagittal_single(pv, legs["left"], s0, toe_phase, T_sole if toe_phase else T_ss,
+                                                    T_toe, psi_sf, rate_sf, bend, toe, tt, M, g, lock, dtau, dval)
+        targets.append((idx[pi][1:], tgt[1:tau.size], np.array([pr.x, pr.y]), fwd[:2].copy()))
         # lateral: as strategy III (the robot's pendulum, Eq. 25 orbit; start and end at the mid-step lean)
         phib = [float(v[0]) for v in _cosh(psi_mid, qm, a_lat, T_ss, np.array([0.0]))]
         phie = [float(v[0]) for v in _cosh(psi_mid, qm, a_lat, T_ss, np.array([T_ss]))]
@@ -399,7 +587,7 @@ def run(robot: Any, params: dict[str, Any], ctx: PlanContext) -> Motion:
     motion.zmp_ref[~toe_mask] = zsm[~toe_mask]          # outside the toe phase: the single-mass ZMP of the plan
     _point_mass_momentum(robot, motion, com, toe, toe_mask)
     _measure_momentum(robot, motion, transitions, bounds)
-    return motion
+    return motion, targets
 
 
 def _point_mass_momentum(robot: Any, motion: Motion, com: np.ndarray, toe: float, toe_mask: np.ndarray) -> None:

@@ -44,9 +44,9 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from robots.ik import whole_body_ik
+from robots.ik import leg_ik, whole_body_ik
 from robots.kinematics import frame_poses
-from robots.rotations import base_pose, matrix_yaw, yaw_matrix
+from robots.rotations import base_pose, matrix_yaw, quat_to_matrix, yaw_matrix
 
 from .errors import InfeasiblePlanError
 from .gait import Footstep, Motion
@@ -74,7 +74,9 @@ class LegLayout:
     joint id.  At the zero pose: ``hip``, ``knee``, ``ankle`` are the pitch
     joint origins and ``sole`` the sole centre (waist at the origin) [m];
     ``thigh`` and ``shank`` the hip–knee and knee–ankle distances [m];
-    ``ankle_height`` the height of the ankle over the sole [m].
+    ``ankle_height`` the height of the ankle over the sole [m];
+    ``hip_roll_point`` and ``ankle_roll_point`` the origins of the two roll
+    joints at the zero pose [m] (points of their axes).
     """
 
     side: str
@@ -88,6 +90,8 @@ class LegLayout:
     thigh: float
     shank: float
     ankle_height: float
+    hip_roll_point: np.ndarray
+    ankle_roll_point: np.ndarray
 
     @property
     def length(self) -> float:
@@ -143,8 +147,61 @@ def _layouts(model: pin.Model, legs: tuple, joint_names: tuple[str, ...], name: 
                                           "line at the zero pose for the Furuta planners")
         out[side] = LegLayout(side=side, columns=columns, ids=ids, sole_frame_id=int(fid), hip=hip, knee=knee,
                               ankle=ankle, sole=sole, thigh=float(hip[2] - knee[2]), shank=float(knee[2] - ankle[2]),
-                              ankle_height=float(ankle[2] - sole[2]))
+                              ankle_height=float(ankle[2] - sole[2]),
+                              hip_roll_point=np.array(data.oMi[ids["hip_roll"]].translation),
+                              ankle_roll_point=np.array(data.oMi[ids["ankle_roll"]].translation))
     return out
+
+
+def inner_angle(layout: LegLayout, knee: np.ndarray) -> np.ndarray:
+    """Angle [rad] between the shank and the ankle→hip line of a leg whose knee is flexed by ``knee`` [rad].
+
+    With it a leg is its line (lean ψ of the ankle→hip line) and its knee:
+    θ1 = ψ + inner(knee), θ2 = θ1 − knee.
+    """
+    knee = np.asarray(knee, dtype=float)
+    return np.arctan2(layout.thigh * np.sin(knee), layout.shank + layout.thigh * np.cos(knee))
+
+
+def hip_distance(layout: LegLayout, knee: np.ndarray) -> np.ndarray:
+    """Ankle–hip distance [m] of a leg with the knee flexed by ``knee`` [rad] (cosine rule)."""
+    knee = np.asarray(knee, dtype=float)
+    return np.sqrt(layout.thigh ** 2 + layout.shank ** 2 + 2 * layout.thigh * layout.shank * np.cos(knee))
+
+
+def support_link_angles(robot: Any, side: str, base: np.ndarray, sole_xy: np.ndarray,
+                        sole_yaw: float) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """(θ1, θ2, φ1) ``(M,)`` of ``side``'s leg standing flat on ``sole_xy`` [m] with yaw ``sole_yaw`` [rad]
+    below an upright waist ``base (M, 7)`` (any yaw) — the inverse of :func:`single_support_joints` in closed form.
+
+    Between its two roll joints a leg is a planar chain (hip pitch, knee,
+    ankle pitch) in the plane that contains both roll axes, so the leg's roll
+    is the direction of the hip-roll point seen from the ankle-roll point
+    across the foot, and θ1, θ2 follow from the hip–ankle vector in that
+    plane by the cosine rule.  Returns None for a leg whose roll joints do
+    not lie on its vertical line (the caller then uses inverse kinematics).
+    """
+    lay = leg_layout(robot, side)
+    if (np.abs(lay.hip_roll_point[:2] - lay.hip[:2]).max() > 1e-9
+            or np.abs(lay.ankle_roll_point[:2] - lay.ankle[:2]).max() > 1e-9):
+        return None
+    b = np.asarray(base, dtype=float)
+    yaw_w = matrix_yaw(quat_to_matrix(b[:, 3:7]))
+    cw, sw = np.cos(yaw_w), np.sin(yaw_w)
+    hx, hy, hz = lay.hip_roll_point
+    hip = np.column_stack([b[:, 0] + cw * hx - sw * hy, b[:, 1] + sw * hx + cw * hy, b[:, 2] + hz])
+    c, s = math.cos(sole_yaw), math.sin(sole_yaw)
+    d = hip - np.array([sole_xy[0], sole_xy[1], lay.ankle_roll_point[2] - lay.sole[2]])
+    dx, dy, dz = c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1], d[:, 2]
+    rho = np.arctan2(-dy, dz)
+    offset = (lay.hip_roll_point[2] - lay.hip[2]) + (lay.ankle[2] - lay.ankle_roll_point[2])
+    v_w = -np.sin(rho) * dy + np.cos(rho) * dz - offset
+    line = np.arctan2(dx, v_w)
+    dist2 = dx * dx + v_w * v_w
+    cos_k = (dist2 - lay.thigh ** 2 - lay.shank ** 2) / (2.0 * lay.thigh * lay.shank)
+    knee = np.arccos(np.clip(cos_k, -1.0, 1.0))
+    th1 = line + inner_angle(lay, knee)
+    return th1, th1 - knee, side_sign(side) * rho
 
 
 def _column(n: int, value: Any) -> np.ndarray:
@@ -376,3 +433,199 @@ def landing_print(robot: Any, base: np.ndarray, q: np.ndarray, side: str) -> Foo
     """The footprint of ``side``'s sole at the last frame of ``base``, ``q`` (flattened onto the floor)."""
     R, p = soles_from_motion(robot, base[-1:], q[-1:])[side]
     return Footprint(side, float(p[0, 0]), float(p[0, 1]), float(matrix_yaw(R)[0]))
+
+
+def print_frame(print_: Footprint) -> tuple[np.ndarray, np.ndarray]:
+    """Unit vectors (3,) along a footprint (forward) and across it (to the left)."""
+    c, s = math.cos(print_.yaw), math.sin(print_.yaw)
+    return np.array([c, s, 0.0]), np.array([-s, c, 0.0])
+
+
+def next_print(support: Footprint, stride: float, tread: float, turn: float) -> Footprint:
+    """The footprint of the other foot one step on from ``support`` — Kurazume Sec. II-A's coordinate transformation.
+
+    The walk's centre line advances ``stride`` [m] per step while its heading
+    turns by ``turn`` [rad] (:class:`planners.footsteps.PathMap`); the new
+    footprint lies ``tread`` [m] across it with the new heading.  Seen from
+    the support foot that is the chord ``stride · sinc(turn/2)`` along and
+    ``tread · cos(turn/2)`` across the mean heading ``yaw + turn/2``.
+    ``stride = turn = 0`` closes the feet (the new print beside the support one).
+    """
+    half = 0.5 * float(turn)
+    along = float(stride) * (math.sin(half) / half if abs(half) > 1e-12 else 1.0)
+    across = -side_sign(support.side) * float(tread) * math.cos(half)
+    h = support.yaw + half
+    c, s = math.cos(h), math.sin(h)
+    return Footprint(other(support.side), support.x + c * along - s * across, support.y + s * along + c * across,
+                     support.yaw + float(turn))
+
+
+def turning_yaws(support_yaw: float, swing_from: float, swing_to: float, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Yaws [rad] of the swing sole and of the pelvis over a single support at phases ``s`` ∈ [0, 1].
+
+    The swing sole turns from ``swing_from`` to ``swing_to`` by a smoothstep
+    (no yaw rate at lift-off and touch-down); the pelvis keeps the mean of
+    both soles, so that it turns continuously through the support exchanges.
+    """
+    yaw_sw = swing_from + (swing_to - swing_from) * smoothstep(s)
+    return yaw_sw, 0.5 * (support_yaw + yaw_sw)
+
+
+def require_hip_yaw(robot: Any, turn: float) -> None:
+    """Raise :class:`InfeasiblePlanError` when ``turn`` [rad] ≠ 0 asks a robot without hip yaw joints to turn."""
+    if turn and any("hip_yaw" not in leg_layout(robot, s).columns for s in SIDES):
+        raise InfeasiblePlanError(f"robot '{robot.name}' has no hip yaw joints: it cannot turn; set turn=0")
+
+
+def step_phases(n_steps: int, start: float, single: float, double: float, stop: float) -> list[Phase]:
+    """The walk's phases: a double support of ``start`` [s], then ``n_steps`` single supports of ``single`` [s]
+    with double supports of ``double`` [s] between them (none when 0), and a final double support of ``stop`` [s]."""
+    phases = [Phase("double", 0.0, float(start), 0)]
+    t0 = float(start)
+    for k in range(int(n_steps)):
+        phases.append(Phase("single", t0, float(single), k + 1))
+        t0 += float(single)
+        if double > 0 and k < n_steps - 1:
+            phases.append(Phase("double", t0, float(double), k + 1))
+            t0 += float(double)
+    phases.append(Phase("double", t0, float(stop), int(n_steps) + 1))
+    return phases
+
+
+class FootLog:
+    """Where each foot stands while a walk is planned, and the :class:`Footstep` records it leaves behind."""
+
+    def __init__(self, robot: Any):
+        self.prints: dict[str, Footprint] = standing_prints(robot)
+        self._on = {s: 0.0 for s in SIDES}
+        self.footsteps: list[Footstep] = []
+
+    def step(self, side: str, landing: Footprint, t_lift: float, t_land: float) -> Footprint:
+        """``side`` lifts off its print at ``t_lift`` [s] and lands on ``landing`` at ``t_land``; returns the old print."""
+        old = self.prints[side]
+        self.footsteps.append(Footstep(side, old.x, old.y, old.yaw, self._on[side], float(t_lift)))
+        self._on[side] = float(t_land)
+        self.prints[side] = Footprint(side, landing.x, landing.y, landing.yaw)
+        return old
+
+    def close(self, t_end: float) -> list[Footstep]:
+        """All footsteps, the final prints standing until ``t_end`` [s]."""
+        out = list(self.footsteps)
+        for s in SIDES:
+            p = self.prints[s]
+            out.append(Footstep(s, p.x, p.y, p.yaw, self._on[s], float(t_end)))
+        return out
+
+
+@dataclass
+class _Piece:
+    kind: str
+    idx: np.ndarray
+    support: str
+    name: str
+    zmp_ref: np.ndarray
+    series: dict[str, np.ndarray]
+    q: np.ndarray | None = None
+    base: np.ndarray | None = None
+    sole: tuple[np.ndarray, np.ndarray] | None = None
+    swing: tuple[np.ndarray, np.ndarray] | None = None
+    soles: dict[str, tuple[np.ndarray, np.ndarray]] | None = None
+
+
+class WalkJoints:
+    """The pieces of a walk on the global sample grid, turned into waist poses and joints with batched calls.
+
+    * :meth:`single` — a single support whose support-leg joints come from
+      the link angles: the waist follows from the support sole (one forward
+      kinematics call for every single support), the swing leg from inverse
+      kinematics of its sole path (one :func:`robots.ik.leg_ik` call per leg);
+    * :meth:`double` — a double support whose waist is given: both legs by
+      inverse kinematics with both soles fixed (the closed chain of
+      Sec. 3.6; one :func:`robots.ik.whole_body_ik` call for all of them);
+    * :meth:`ready` — a piece whose waist and joints are known.
+
+    ``idx`` are the pieces' sample indices; :meth:`build` returns the
+    :class:`Segment` list in time order and, per piece name, the largest
+    distance [m] by which a sole target is out of its leg's reach.
+    """
+
+    def __init__(self, robot: Any, q_rest: np.ndarray | None = None):
+        self.robot = robot
+        self.q_rest = q_rest
+        self._pieces: list[_Piece] = []
+
+    def single(self, idx: np.ndarray, support: str, q: np.ndarray, sole: tuple[np.ndarray, np.ndarray],
+               swing: tuple[np.ndarray, np.ndarray], zmp_ref: np.ndarray, series: dict[str, np.ndarray], name: str) -> None:
+        """``q (M, J)`` with the support leg set; ``sole`` = support sole (R (M,3,3), p (M,3)); ``swing`` = the swing
+        sole's path (p (M,3), R (M,3,3))."""
+        self._pieces.append(_Piece("single", np.asarray(idx), support, name, zmp_ref, series, q=q, sole=sole, swing=swing))
+
+    def double(self, idx: np.ndarray, base: np.ndarray, soles: dict[str, tuple[np.ndarray, np.ndarray]],
+               zmp_ref: np.ndarray, series: dict[str, np.ndarray], name: str) -> None:
+        """``base (M, 7)``; ``soles[side] = (R (M,3,3), p (M,3))``."""
+        self._pieces.append(_Piece("double", np.asarray(idx), "double", name, zmp_ref, series, base=base, soles=soles))
+
+    def ready(self, segment: Segment, idx: np.ndarray, name: str = "") -> None:
+        self._pieces.append(_Piece("ready", np.asarray(idx), segment.support, name, segment.zmp_ref, segment.series,
+                                   q=segment.q, base=segment.base))
+
+    def build(self) -> tuple[list[Segment], dict[str, float]]:
+        robot = self.robot
+        pieces = sorted(self._pieces, key=lambda p: int(p.idx[0]))
+        short = {p.name: 0.0 for p in pieces}
+        singles = [p for p in pieces if p.kind == "single"]
+        if singles:
+            q = np.concatenate([p.q for p in singles])
+            sides = np.concatenate([np.full(p.q.shape[0], p.support, dtype=object) for p in singles])
+            sole_R = np.concatenate([p.sole[0] for p in singles])
+            sole_p = np.concatenate([p.sole[1] for p in singles])
+            fids = [leg_layout(robot, s).sole_frame_id for s in SIDES]
+            R_ws, p_ws = frame_poses(robot, fids, base_pose(np.zeros((q.shape[0], 3))), q)
+            left = sides == "left"
+            R_ws = np.where(left[:, None, None], R_ws[:, 0], R_ws[:, 1])
+            p_ws = np.where(left[:, None], p_ws[:, 0], p_ws[:, 1])
+            R_b = sole_R @ np.transpose(R_ws, (0, 2, 1))
+            base = base_pose(sole_p - np.einsum("nij,nj->ni", R_b, p_ws), rotation=R_b)
+            pos = np.concatenate([p.swing[0] for p in singles])
+            rot = np.concatenate([p.swing[1] for p in singles])
+            owner = np.concatenate([np.full(p.q.shape[0], i) for i, p in enumerate(singles)])
+            for side in SIDES:
+                rows = np.flatnonzero(sides == other(side))
+                if rows.size == 0:
+                    continue
+                ik = leg_ik(robot, side, base[rows], pos[rows], rot[rows], q_rest=self.q_rest)
+                q[np.ix_(rows, _leg_columns(robot, side))] = ik.q
+                for i in np.unique(owner[rows]):
+                    m = owner[rows] == i
+                    short[singles[i].name] = max(short[singles[i].name], float(ik.shortfall[m].max()))
+            o = 0
+            for p in singles:
+                m = p.q.shape[0]
+                p.q, p.base = q[o:o + m], base[o:o + m]
+                o += m
+        doubles = [p for p in pieces if p.kind == "double"]
+        if doubles:
+            base = np.concatenate([p.base for p in doubles])
+            soles = {s: (np.concatenate([p.soles[s][0] for p in doubles]), np.concatenate([p.soles[s][1] for p in doubles]))
+                     for s in SIDES}
+            feet = {s: np.column_stack([p_, matrix_yaw(R)]) for s, (R, p_) in soles.items()}
+            q, sh = whole_body_ik(robot, base, feet, q_rest=self.q_rest, sole_rot={s: R for s, (R, _) in soles.items()})
+            worst = np.maximum(sh["left"], sh["right"])
+            o = 0
+            for p in doubles:
+                m = p.base.shape[0]
+                p.q = q[o:o + m]
+                short[p.name] = max(short[p.name], float(worst[o:o + m].max()))
+                o += m
+        segments, expect = [], 0
+        for p in pieces:
+            if int(p.idx[0]) != expect or np.any(np.diff(p.idx) != 1):
+                raise InfeasiblePlanError("the walk's phases do not tile its time grid; change dt or the step period")
+            expect = int(p.idx[-1]) + 1
+            segments.append(Segment(p.support, p.base, p.q, p.zmp_ref, p.series))
+        return segments, short
+
+
+def _leg_columns(robot: Any, side: str) -> list[int]:
+    """Columns of ``side``'s leg joints in ``robot.joint_names``, in :func:`robots.ik.leg_ik` order (hip to ankle)."""
+    return [robot.joint_names.index(j) for j in robot.legs[side].joints]

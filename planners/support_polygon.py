@@ -28,13 +28,18 @@ def sole_corners(foot: np.ndarray, length: float, width: float) -> np.ndarray:
     return np.stack([x, y], axis=-1)
 
 
+def _dot2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Dot products of planar vectors ``(..., 2)``."""
+    return a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1]
+
+
 def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Distance (N,) from points p to the segments a–b, all (N,2)."""
+    """Distance (...) from points p to the segments a–b, all (..., 2)."""
     d = b - a
-    L2 = (d * d).sum(-1)
-    t = np.clip(((p - a) * d).sum(-1) / np.where(L2 > 0, L2, 1.0), 0.0, 1.0)
-    q = a + t[:, None] * d
-    return np.linalg.norm(p - q, axis=-1)
+    L2 = _dot2(d, d)
+    t = np.clip(_dot2(p - a, d) / np.where(L2 > 0, L2, 1.0), 0.0, 1.0)
+    e = p - (a + t[..., None] * d)
+    return np.sqrt(_dot2(e, e))
 
 
 def polygon_margin(points: np.ndarray, vertices: np.ndarray) -> np.ndarray:
@@ -42,33 +47,31 @@ def polygon_margin(points: np.ndarray, vertices: np.ndarray) -> np.ndarray:
 
     Positive inside (distance to the nearest edge), negative outside (minus
     the distance to the hull).  Hull edges are found among all vertex pairs:
-    a pair is an edge when every vertex lies on one side of its line.
+    a pair is an edge when every vertex lies on one side of its line.  All
+    pairs of all frames are tested at once.
     """
     p = np.asarray(points, dtype=float)
     v = np.asarray(vertices, dtype=float)
     n, nv = v.shape[0], v.shape[1]
-    inside = np.full(n, np.inf)
-    outside = np.full(n, np.inf)
-    is_out = np.zeros(n, dtype=bool)
-    for i, j in itertools.combinations(range(nv), 2):
-        a, b = v[:, i], v[:, j]
-        d = b - a
-        L = np.linalg.norm(d, axis=-1)
-        ok = L > 1e-12
-        nrm = np.stack([-d[:, 1], d[:, 0]], axis=-1) / np.where(ok, L, 1.0)[:, None]
-        side = ((v - a[:, None, :]) * nrm[:, None, :]).sum(-1)            # (N,V)
-        tol = 1e-12
-        left = np.all(side >= -tol, axis=1)
-        right = np.all(side <= tol, axis=1)
-        edge = ok & (left | right)
-        if not edge.any():
-            continue
-        sgn = np.where(left, 1.0, -1.0)
-        dist = ((p - a) * nrm).sum(-1) * sgn                                # inward positive
-        inside = np.where(edge, np.minimum(inside, dist), inside)
-        is_out |= edge & (dist < 0)
-        seg = _segment_distance(p, a, b)
-        outside = np.where(edge, np.minimum(outside, seg), outside)
+    pairs = np.array(list(itertools.combinations(range(nv), 2)), dtype=int).reshape(-1, 2)
+    if pairs.size == 0:
+        return np.full(n, np.inf)
+    a, b = v[:, pairs[:, 0]], v[:, pairs[:, 1]]                            # (N,P,2)
+    d = b - a
+    L = np.sqrt(_dot2(d, d))
+    ok = L > 1e-12
+    nrm = np.stack([-d[..., 1], d[..., 0]], axis=-1) / np.where(ok, L, 1.0)[..., None]
+    side = _dot2(v[:, None, :, :] - a[:, :, None, :], nrm[:, :, None, :])   # (N,P,V)
+    tol = 1e-12
+    left = np.all(side >= -tol, axis=2)
+    right = np.all(side <= tol, axis=2)
+    edge = ok & (left | right)
+    sgn = np.where(left, 1.0, -1.0)
+    dist = _dot2(p[:, None, :] - a, nrm) * sgn                           # inward positive
+    inside = np.where(edge, dist, np.inf).min(axis=1, initial=np.inf)
+    is_out = (edge & (dist < 0)).any(axis=1)
+    seg = _segment_distance(p[:, None, :], a, b)
+    outside = np.where(edge, seg, np.inf).min(axis=1, initial=np.inf)
     return np.where(is_out, -outside, inside)
 
 

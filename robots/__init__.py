@@ -11,16 +11,18 @@ from .indices import (
 )
 from .kinematics import body_coms, body_poses, center_of_mass, frame_poses, kinematic_tree
 from .model import SHIPPED_ROBOTS, Leg, Robot, Servo, list_robots, load_robot, robot_folder
+from .newton_euler import generalized_forces, rnea
 from .rotations import base_pose, matrix_to_quat, quat_to_matrix, yaw_matrix
+from .walk_analysis import WalkAnalysis, analyse_walk
 from .zmp import LinkMotion, link_motion, multibody_zmp, zmp_and_com, zmp_from_com, zmp_of_links
 
 __all__ = [
     "InverseDynamics", "KinematicsError", "Leg", "LegGeometry", "LegIK", "LinkMotion", "Robot", "RobotError",
-    "SHIPPED_ROBOTS", "Servo", "UnknownRobotError", "base_pose", "body_coms", "body_poses", "center_of_mass",
-    "com_ik", "electrical_energy", "electrical_power", "energy", "first_derivative", "frame_poses",
-    "inverse_dynamics", "joint_velocities", "kinematic_tree", "knee_angle_deg", "knee_stretch_index",
-    "knee_stretch_index_signed", "knee_torque_index", "knee_torque_index_signed", "leg_geometry", "leg_ik",
-    "link_motion", "list_robots", "load_robot", "matrix_to_quat", "motor_constant", "motor_constants",
-    "multibody_zmp", "quat_to_matrix", "robot_folder", "second_derivative", "whole_body_ik", "yaw_matrix",
-    "zmp_and_com", "zmp_from_com", "zmp_of_links",
+    "SHIPPED_ROBOTS", "Servo", "UnknownRobotError", "WalkAnalysis", "analyse_walk", "base_pose", "body_coms",
+    "body_poses", "center_of_mass", "com_ik", "electrical_energy", "electrical_power", "energy", "first_derivative",
+    "frame_poses", "generalized_forces", "inverse_dynamics", "joint_velocities", "kinematic_tree", "knee_angle_deg",
+    "knee_stretch_index", "knee_stretch_index_signed", "knee_torque_index", "knee_torque_index_signed",
+    "leg_geometry", "leg_ik", "link_motion", "list_robots", "load_robot", "matrix_to_quat", "motor_constant",
+    "motor_constants", "multibody_zmp", "quat_to_matrix", "rnea", "robot_folder", "second_derivative",
+    "whole_body_ik", "yaw_matrix", "zmp_and_com", "zmp_from_com", "zmp_of_links",
 ]

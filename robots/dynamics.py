@@ -1,10 +1,11 @@
 """Inverse dynamics of a walk: joint torques, joint speeds, contact wrenches, energy.
 
-For every frame, pinocchio's recursive Newton–Euler algorithm gives the
-generalised forces ``rnea(q, v, a) = M(q) a + h(q, v)`` of the free-floating
-robot.  Its first six rows (the free-flyer joint) are the wrench the
-environment has to supply, expressed in the waist frame; with the feet as
-the only contacts it is the total ground reaction.  It goes to the feet:
+The recursive Newton–Euler algorithm (``robots.newton_euler``, batched over
+all frames) gives the generalised forces ``rnea(q, v, a) = M(q) a + h(q, v)``
+of the free-floating robot.  Its first six rows (the free-flyer joint) are
+the wrench the environment has to supply; with the feet as the only
+contacts it is the total ground reaction, the sum over the bodies of
+m_i (a_i − g) and of the rates of angular momentum.  It goes to the feet:
 
 * single support: all of it on the support foot;
 * double support: the total force F is shared by the position of the ZMP p
@@ -19,7 +20,12 @@ the only contacts it is the total ground reaction.  It goes to the feet:
 None, the ZMP of the total wrench itself, on the plane through the support
 soles.  The joint torques are then ``tau = rnea − Σ J_cᵀ f_c`` with the
 contact Jacobians at the sole frames (world-aligned axes); the six base rows
-of that difference vanish.
+of that difference vanish.  ``J_cᵀ f_c`` is not formed: the foot wrenches
+are applied as external forces on the sole links in the backward pass of
+the recursion, which gives the same torques.
+:func:`_inverse_dynamics_pinocchio` is the same computation frame by frame
+with pinocchio's ``rnea`` and frame Jacobians (the reference the tests and
+the benchmarks compare with).
 
 Velocities and accelerations use the project's stencil (``robots.differences``);
 waist angular rates come from its quaternion.  Units: torques [N m], forces
@@ -33,11 +39,13 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 import pinocchio as pin
 
+from . import _batch as bt
 from .differences import check_step, first_derivative, second_derivative
 from .errors import KinematicsError
-from .kinematics import check_inputs, kinematic_tree, quat_matrix_last
+from .kinematics import KinematicTree, check_inputs, kinematic_tree, quat_matrix_last
+from .newton_euler import backward_last, forward_last, subtract_wrench, waist_rates_last
 from .rotations import base_to_pinocchio
-from .zmp import base_angular_rates_last
+from .zmp import base_angular_rates_last, link_terms_last
 
 SUPPORTS = ("left", "right", "double")
 
@@ -149,11 +157,47 @@ def _check_support(support: Sequence[str], n: int) -> list[str]:
 
 def split_wrench(force: np.ndarray, moment_o: np.ndarray, sole_l: np.ndarray, sole_r: np.ndarray,
                  zmp: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Share one total wrench (force ``(3,)``, moment about the world origin ``(3,)``) between two feet.
+    """Share total wrenches (force ``(..., 3)``, moment about the world origin ``(..., 3)``) between two feet.
 
-    Returns (force, moment about its sole centre) for the left and the right
-    foot; see the module docstring for the rule.  ``zmp`` is ``(2,)`` or None.
+    Returns (force, moment about its sole centre) ``(..., 3)`` for the left
+    and the right foot; see the module docstring for the rule.  ``sole_l``,
+    ``sole_r (..., 3)`` the sole centres [m]; ``zmp`` is ``(..., 2)`` or None.
+    Every leading index is one frame.
     """
+    force = np.asarray(force, dtype=float)
+    moment_o = np.asarray(moment_o, dtype=float)
+    sole_l = np.asarray(sole_l, dtype=float)
+    sole_r = np.asarray(sole_r, dtype=float)
+    h = 0.5 * (sole_l[..., 2] + sole_r[..., 2])
+    if zmp is None:
+        fz = force[..., 2]
+        up = fz > 1e-9
+        safe = np.where(up, fz, 1.0)
+        px = np.where(up, (h * force[..., 0] - moment_o[..., 1]) / safe, 0.5 * (sole_l[..., 0] + sole_r[..., 0]))
+        py = np.where(up, (moment_o[..., 0] + h * force[..., 1]) / safe, 0.5 * (sole_l[..., 1] + sole_r[..., 1]))
+    else:
+        z = np.asarray(zmp, dtype=float)
+        px, py = z[..., 0], z[..., 1]
+    p = np.stack(np.broadcast_arrays(px, py, h), axis=-1)
+    d = sole_l - sole_r
+    dd = d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1]
+    t = (p[..., 0] - sole_r[..., 0]) * d[..., 0] + (p[..., 1] - sole_r[..., 1]) * d[..., 1]
+    t = t / np.where(dd < 1e-18, 1.0, dd)
+    alpha = np.where(dd < 1e-18, 0.5, np.clip(t, 0.0, 1.0))[..., None]
+    pbar = alpha * sole_l + (1 - alpha) * sole_r
+    shift = p - pbar
+    n_p = moment_o - np.cross(p, force)
+    out = []
+    for share, s in ((alpha, sole_l), (1.0 - alpha, sole_r)):
+        f = share * force
+        cop = s + shift
+        out.append((f, share * n_p + np.cross(cop - s, f)))
+    return out[0][0], out[0][1], out[1][0], out[1][1]
+
+
+def _split_wrench_one(force: np.ndarray, moment_o: np.ndarray, sole_l: np.ndarray, sole_r: np.ndarray,
+                      zmp: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`split_wrench` for one frame at a time (the reference of the per-frame implementation)."""
     h = 0.5 * (sole_l[2] + sole_r[2])
     fz = force[2]
     if zmp is None:
@@ -177,23 +221,16 @@ def split_wrench(force: np.ndarray, moment_o: np.ndarray, sole_l: np.ndarray, so
     return out[0][0], out[0][1], out[1][0], out[1][1]
 
 
-def inverse_dynamics(robot: Any, base: np.ndarray, q: np.ndarray, dt: float, support: Sequence[str],
-                     feet: Mapping[str, np.ndarray], zmp: np.ndarray | None = None) -> InverseDynamics:
-    """Joint torques and foot wrenches of a walk (pinocchio RNEA per frame).
-
-    ``base (N, 7)``, ``q (N, J)`` sampled every ``dt`` [s]; ``support[t]`` is
-    ``"left"``, ``"right"`` or ``"double"``; ``feet[side] (N, 4)`` the planned
-    sole centres (x y z yaw) — the wrenches are taken at the sole frames of
-    the model, which coincide with them wherever the IK reached;
-    ``zmp (N, 2)`` [m] the point the double-support split uses (see the
-    module docstring; default: the ZMP of the ground wrench itself).
-    """
-    robot_model = getattr(robot, "model", None)
-    if robot_model is None or not hasattr(robot, "legs"):
+def check_walk_inputs(robot: Any, base: np.ndarray, q: np.ndarray, dt: float, support: Sequence[str],
+                      feet: Mapping[str, np.ndarray], zmp: np.ndarray | None
+                      ) -> tuple[KinematicTree, np.ndarray, np.ndarray, float, list[str], np.ndarray | None]:
+    """Validated (tree, base, q, dt, support, zmp) of :func:`inverse_dynamics`'s arguments (KinematicsError else)."""
+    if getattr(robot, "model", None) is None or not hasattr(robot, "legs"):
         raise KinematicsError("inverse_dynamics needs a Robot from load_robot")
-    model = robot_model
-    qp, v, a = generalized_motion(robot, base, q, dt)
-    n = qp.shape[0]
+    tree = kinematic_tree(robot)
+    b, qq = check_inputs(tree, base, q)
+    dt = check_step(dt)
+    n = b.shape[0]
     sup = _check_support(support, n)
     for side in ("left", "right"):
         if side not in feet:
@@ -206,6 +243,77 @@ def inverse_dynamics(robot: Any, base: np.ndarray, q: np.ndarray, dt: float, sup
         zz = np.asarray(zmp, dtype=float)
         if zz.shape != (n, 2) or not np.all(np.isfinite(zz)):
             raise KinematicsError(f"zmp must be finite with shape ({n}, 2), got {zz.shape}")
+    return tree, b, qq, dt, sup, zz
+
+
+def inverse_dynamics(robot: Any, base: np.ndarray, q: np.ndarray, dt: float, support: Sequence[str],
+                     feet: Mapping[str, np.ndarray], zmp: np.ndarray | None = None) -> InverseDynamics:
+    """Joint torques and foot wrenches of a walk (batched recursive Newton–Euler, ``robots.newton_euler``).
+
+    ``base (N, 7)``, ``q (N, J)`` sampled every ``dt`` [s]; ``support[t]`` is
+    ``"left"``, ``"right"`` or ``"double"``; ``feet[side] (N, 4)`` the planned
+    sole centres (x y z yaw) — the wrenches are taken at the sole frames of
+    the model, which coincide with them wherever the IK reached;
+    ``zmp (N, 2)`` [m] the point the double-support split uses (see the
+    module docstring; default: the ZMP of the ground wrench itself).
+    """
+    tree, b, qq, dt, sup, zz = check_walk_inputs(robot, base, q, dt, support, feet, zmp)
+    terms = link_terms_last(tree, b, qq, dt, scratch=True)
+    return inverse_dynamics_last(robot, tree, terms, dt, sup, zz)
+
+
+def sole_points_last(robot: Any, tree: KinematicTree, R: np.ndarray, p: np.ndarray) -> dict[str, np.ndarray]:
+    """World origins ``(3, N)`` of the two sole frames from joint poses of :func:`robots.kinematics.fk_last`."""
+    out = {}
+    for side in ("left", "right"):
+        fid = robot.legs[side].frame_id
+        j = int(tree.frame_parent[fid])
+        out[side] = p[j] + bt.mv(R[j], tree.frame_p[fid][:, None])
+    return out
+
+
+def inverse_dynamics_last(robot: Any, tree: KinematicTree, terms: Mapping[str, Any], dt: float,
+                          support: Sequence[str], zmp: np.ndarray | None) -> InverseDynamics:
+    """:func:`inverse_dynamics` from the link terms of ``robots.zmp.link_terms_last`` (per link) of the motion.
+
+    ``support`` and ``zmp`` as validated by :func:`check_walk_inputs`.  The
+    ground's wrench is taken off the sole links in the backward pass of the
+    Newton–Euler recursion, which is ``rnea − Σ J_cᵀ f_c``.
+    """
+    R, p = terms["R"], terms["p"]
+    n = p.shape[-1]
+    w1, wd1, a1 = waist_rates_last(tree, terms["base"], dt, (terms["base_w"], terms["base_wd"]))
+    bw = forward_last(tree, R, p, terms["q_dot"], terms["q_ddot"], w1, wd1, a1,
+                      momentum=(terms["ids"], terms["momentum_rate"]))
+    force, moment_o = bw.total()
+    sup = np.asarray(support, dtype=object)
+    soles = sole_points_last(robot, tree, R, p)
+    wr = {side: np.zeros((6, n)) for side in ("left", "right")}
+    for side in ("left", "right"):
+        m = sup == side
+        if m.any():
+            wr[side][:3, m] = force[:, m]
+            wr[side][3:, m] = moment_o[:, m] - bt.cross(soles[side][:, m], force[:, m])
+    dbl = sup == "double"
+    if dbl.any():
+        fl, nl, fr, nr = split_wrench(force[:, dbl].T, moment_o[:, dbl].T, soles["left"][:, dbl].T,
+                                      soles["right"][:, dbl].T, None if zmp is None else zmp[dbl])
+        wr["left"][:3, dbl], wr["left"][3:, dbl] = fl.T, nl.T
+        wr["right"][:3, dbl], wr["right"][3:, dbl] = fr.T, nr.T
+    for side in ("left", "right"):
+        subtract_wrench(bw, int(tree.frame_parent[robot.legs[side].frame_id]), soles[side], wr[side][:3], wr[side][3:])
+    _, tau = backward_last(bw)
+    return InverseDynamics(tau=np.ascontiguousarray(tau.T), qdot=np.ascontiguousarray(terms["q_dot"].T),
+                           wrenches={side: np.ascontiguousarray(w.T) for side, w in wr.items()})
+
+
+def _inverse_dynamics_pinocchio(robot: Any, base: np.ndarray, q: np.ndarray, dt: float, support: Sequence[str],
+                                feet: Mapping[str, np.ndarray], zmp: np.ndarray | None = None) -> InverseDynamics:
+    """:func:`inverse_dynamics` frame by frame with pinocchio's RNEA and contact Jacobians (the reference)."""
+    tree, b, qq, dt, sup, zz = check_walk_inputs(robot, base, q, dt, support, feet, zmp)
+    model = robot.model
+    qp, v, a = generalized_motion(robot, b, qq, dt)
+    n = qp.shape[0]
     data = model.createData()
     fids = {side: robot.legs[side].frame_id for side in ("left", "right")}
     nj = model.nv - 6
@@ -221,7 +329,8 @@ def inverse_dynamics(robot: Any, base: np.ndarray, q: np.ndarray, dt: float, sup
         moment_o = np.cross(pb, force) + Rb @ full[3:6]
         soles = {side: data.oMf[fid].translation.copy() for side, fid in fids.items()}
         if sup[t] == "double":
-            fl, nl, fr, nr = split_wrench(force, moment_o, soles["left"], soles["right"], None if zz is None else zz[t])
+            fl, nl, fr, nr = _split_wrench_one(force, moment_o, soles["left"], soles["right"],
+                                               None if zz is None else zz[t])
             shares = {"left": (fl, nl), "right": (fr, nr)}
         else:
             s = soles[sup[t]]

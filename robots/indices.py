@@ -77,6 +77,15 @@ def knee_stretch_index_signed(robot: Any, side: str, base: np.ndarray, q: np.nda
     tree, R, p, kid = _knee_line(robot, side, base, q, c is None)
     if c is None:
         c = com_last(tree, R, p)
+    return knee_stretch_last(robot, side, R, p, z, c, plane_z)
+
+
+def knee_stretch_last(robot: Any, side: str, R: np.ndarray, p: np.ndarray, z: np.ndarray, c: np.ndarray,
+                      plane_z: float = 0.0) -> np.ndarray:
+    """Signed KSI ``(N,)`` from joint poses (frames last, :func:`robots.kinematics.fk_last`), the ZMP
+    ``z (2, N)`` on the plane z = ``plane_z`` and the centre of mass ``c (3, N)``."""
+    tree = kinematic_tree(robot)
+    kid = _knee_id(robot, side)
     geo = leg_geometry(robot, side)
     k = p[kid]
     a = world_axes_last(tree, R, kid)
@@ -107,8 +116,15 @@ def knee_stretch_index(robot: Any, side: str, base: np.ndarray, q: np.ndarray, z
 
 def knee_plane_zmp(robot: Any, side: str, base: np.ndarray, q: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Knee-plane ZMP ``(N, 3)`` of the links above the ``side`` knee, the knee point ``(N, 3)`` and axis ``(N, 3)``."""
+    terms = link_terms_last(kinematic_tree(robot), base, q, dt)
+    P, k, a = knee_plane_zmp_last(robot, side, terms)
+    return P.T, k.T, a.T
+
+
+def knee_plane_zmp_last(robot: Any, side: str,
+                        terms: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`knee_plane_zmp` ``(3, N)`` each, from the per-link terms of ``robots.zmp.link_terms_last``."""
     tree = kinematic_tree(robot)
-    terms = link_terms_last(tree, base, q, dt)
     kid = _knee_id(robot, side)
     below = set(tree.subtree(kid))
     ids = terms["ids"]
@@ -118,17 +134,21 @@ def knee_plane_zmp(robot: Any, side: str, base: np.ndarray, q: np.ndarray, dt: f
     a = world_axes_last(tree, R, kid)
     pk = plane_zmp_last(tree.mass[ids[up]], terms["com"][up], terms["com_acc"][up], terms["momentum_rate"][up],
                         tree.gravity, k[2])
-    P = np.vstack([pk, k[2:3]])
-    return P.T, k.T, a.T
+    return np.vstack([pk, k[2:3]]), k, a
 
 
 def knee_torque_index_signed(robot: Any, side: str, base: np.ndarray, q: np.ndarray, dt: float) -> np.ndarray:
     """Signed KTI ``(N,)``: D2 / L, positive when the links above the ``side`` knee flex it (Eq. 18)."""
-    P, k, a = knee_plane_zmp(robot, side, base, q, dt)
+    return knee_torque_last(robot, side, link_terms_last(kinematic_tree(robot), base, q, dt))
+
+
+def knee_torque_last(robot: Any, side: str, terms: dict[str, np.ndarray]) -> np.ndarray:
+    """Signed KTI ``(N,)`` from the per-link terms of ``robots.zmp.link_terms_last``."""
+    P, k, a = knee_plane_zmp_last(robot, side, terms)
     geo = leg_geometry(robot, side)
-    m = np.cross(a, P - k)
-    d2 = np.linalg.norm(m, axis=1)
-    sgn = np.sign(geo.flexion_sign * m[:, 2])
+    m = bt.cross(a, P - k)
+    d2 = bt.norm(m)
+    sgn = np.sign(geo.flexion_sign * m[2])
     return np.where(sgn == 0, 1.0, sgn) * d2 / geo.length
 
 

@@ -92,9 +92,12 @@ def link_terms_last(tree: KinematicTree, base: np.ndarray, q: np.ndarray, dt: fl
     Returns the poses ``R``, ``p`` of all bodies, ``ids`` (the bodies with
     mass) and for them ``com``, ``com_acc`` ``(b, 3, N)``; with ``per_link``
     also each link's ``momentum_rate`` ``(b, 3, N)``, else only their sum
-    ``momentum_rate_sum`` ``(3, N)`` (world axes).  With ``scratch`` the big
-    arrays live in this thread's reusable workspace and are overwritten by
-    the next such call: use the result at once.
+    ``momentum_rate_sum`` ``(3, N)`` (world axes).  Also the inputs the
+    terms came from: the validated ``base (N, 7)``, the joint rates
+    ``q_dot``, ``q_ddot (J, N)`` and the waist quaternion's world angular
+    velocity and acceleration ``base_w``, ``base_wd (3, N)``.  With
+    ``scratch`` the big arrays live in this thread's reusable workspace and
+    are overwritten by the next such call: use the result at once.
     """
     b, qq = check_inputs(tree, base, q)
     dt = check_step(dt)
@@ -121,16 +124,16 @@ def link_terms_last(tree: KinematicTree, base: np.ndarray, q: np.ndarray, dt: fl
     c += p[sel]
     cdd = second_derivative(c, dt, axis=-1, out=ws["cdd"])
     bw, bwd = base_angular_rates_last(b[:, 3:7], dt)
-    w, wd = body_rates_last(tree, base_R, bw, bwd, qT, first_derivative(qT, dt, axis=-1),
-                            second_derivative(qT, dt, axis=-1), trig,
-                            out=ws["W"] if scratch else None)
+    qdT, qddT = first_derivative(qT, dt, axis=-1), second_derivative(qT, dt, axis=-1)
+    w, wd = body_rates_last(tree, base_R, bw, bwd, qT, qdT, qddT, trig, out=ws["W"] if scratch else None)
     wi, wdi = w[sel], wd[sel]
     inertia = tree.inertia[ids]
     Iw, Lb = ws["Iw"], ws["Lb"]
     np.matmul(inertia, wi, out=Iw)
     np.matmul(inertia, wdi, out=Lb)
     Lb += bt.cross_into(wi, Iw, ws["x"])
-    out = {"R": R, "p": p, "ids": ids, "com": c, "com_acc": cdd}
+    out = {"R": R, "p": p, "ids": ids, "com": c, "com_acc": cdd, "base": b, "q_dot": qdT, "q_ddot": qddT,
+           "base_w": bw, "base_wd": bwd}
     if per_link:
         out["momentum_rate"] = np.einsum("bikn,bkn->bin", Ri, Lb)
     else:

@@ -1,4 +1,5 @@
-"""Inverse dynamics: gravity torques in statics, Newton's law for the ground reaction, the double-support split."""
+"""Inverse dynamics: gravity torques in statics, Newton's law for the ground reaction, the double-support split,
+and the batched Newton–Euler recursion against pinocchio frame by frame."""
 from __future__ import annotations
 
 import numpy as np
@@ -9,9 +10,11 @@ from kin_cases import BIPED6, get_robot, random_q, robot_params, smooth_motion
 from robots import KinematicsError
 from robots.differences import second_derivative
 from robots.dynamics import (
-    electrical_energy, electrical_power, energy, generalized_motion, inverse_dynamics, joint_velocities, split_wrench,
+    _inverse_dynamics_pinocchio, _split_wrench_one, electrical_energy, electrical_power, energy, generalized_motion,
+    inverse_dynamics, joint_velocities, split_wrench,
 )
 from robots.kinematics import center_of_mass, frame_poses
+from robots.newton_euler import generalized_forces, rnea
 from robots.rotations import base_pose, base_to_pinocchio
 from robots.zmp import multibody_zmp
 
@@ -168,3 +171,63 @@ def test_dynamics_input_checks():
         inverse_dynamics(robot, base, q, 0.01, ["left"], feet)
     with pytest.raises(KinematicsError, match="feet"):
         inverse_dynamics(robot, base, q, 0.01, ["left"] * 3, {"left": feet["left"]})
+
+
+def _rel(got, want):
+    return float(np.abs(np.asarray(got) - want).max() / max(np.abs(want).max(), 1e-300))
+
+
+@pytest.mark.parametrize("name", robot_params())
+def test_batched_rnea_is_pinocchio_rnea(name):
+    """Random smooth motions with their exact rates, and the same motions with the stencil's rates."""
+    robot = get_robot(name)
+    model = robot.model
+    data = model.createData()
+    rng = np.random.default_rng(47)
+    dt = 4e-3
+    base, q, v, a = smooth_motion(rng, robot.dof, duration=0.2, dt=dt, amp=0.4)
+    qp = base_to_pinocchio(base, q)
+    want = np.array([pin.rnea(model, data, qp[t], v[t], a[t]) for t in range(len(q))])
+    assert _rel(rnea(robot, base, q, v, a), want) < 1e-9
+    qp, v, a = generalized_motion(robot, base, q, dt)
+    want = np.array([pin.rnea(model, data, qp[t], v[t], a[t]) for t in range(len(q))])
+    assert _rel(generalized_forces(robot, base, q, dt), want) < 1e-9
+
+
+@pytest.mark.parametrize("name", robot_params())
+def test_inverse_dynamics_is_the_per_frame_pinocchio_computation(name):
+    """Torques, foot wrenches and speeds against pinocchio's RNEA and contact Jacobians frame by frame, through
+    single and double support, with the split at the wrench's own ZMP and at a given point."""
+    robot = get_robot(name)
+    rng = np.random.default_rng(48)
+    dt = 4e-3
+    base, q, _, _ = smooth_motion(rng, robot.dof, duration=0.3, dt=dt, amp=0.3)
+    n = len(q)
+    support = (["left"] * 12 + ["double"] * 9 + ["right"] * 12 + ["double"] * 7) * (n // 40 + 1)
+    support = support[:n]
+    feet = _feet(robot, base, q)
+    for zmp in (None, 0.5 * (feet["left"][:, :2] + feet["right"][:, :2]) + rng.normal(size=(n, 2)) * 0.03):
+        got = inverse_dynamics(robot, base, q, dt, support, feet, zmp)
+        want = _inverse_dynamics_pinocchio(robot, base, q, dt, support, feet, zmp)
+        assert _rel(got.tau, want.tau) < 1e-9
+        for side in ("left", "right"):
+            assert _rel(got.wrenches[side], want.wrenches[side]) < 1e-9
+        np.testing.assert_allclose(got.qdot, want.qdot, rtol=0, atol=1e-12)
+
+
+def test_split_wrench_of_many_frames_is_the_split_of_each():
+    rng = np.random.default_rng(49)
+    n = 200
+    force = rng.normal(size=(n, 3)) + [0.0, 0.0, 20.0]
+    force[:5, 2] = 0.0                                   # no vertical load: the split falls back to mid-soles
+    moment = rng.normal(size=(n, 3))
+    sole_l = rng.normal(size=(n, 3)) * 0.05 + [0.0, 0.05, 0.0]
+    sole_r = rng.normal(size=(n, 3)) * 0.05 - [0.0, 0.05, 0.0]
+    sole_r[5:8] = sole_l[5:8] + [0.0, 0.0, 0.01]         # one sole above the other: half each
+    zmp = rng.normal(size=(n, 2)) * 0.05
+    for z in (None, zmp):
+        got = split_wrench(force, moment, sole_l, sole_r, z)
+        for t in range(n):
+            want = _split_wrench_one(force[t], moment[t], sole_l[t], sole_r[t], None if z is None else z[t])
+            for g, w in zip(got, want):
+                np.testing.assert_allclose(g[t], w, rtol=1e-12, atol=1e-12)

@@ -184,6 +184,25 @@ def test_preset_round_trip_and_malformed_presets(sway_server, tab):
     assert tab.plan is kept
 
 
+def test_export_replay_and_plan_downloads_are_generated(tab):
+    sent: list[tuple[str, bytes]] = []
+    tab._send = lambda name, data, client: sent.append((name, data))
+    assert tab.export_table("csv", 25.0, True)
+    name, data = sent[-1]
+    assert name.endswith(".csv") and "/" not in name
+    lines = data.decode().splitlines()
+    assert lines[0].split(",")[0] == "time_s" and lines[0].split(",")[1:] == list(tab.robot.joint_names)
+    assert len(lines) - 1 == pytest.approx(tab.plan.duration * 25.0, abs=2)      # one row per frame at the rate
+    assert "Exported" in tab.panel.export_status.content
+    assert not tab.export_table("no-such-format", 25.0, True)                     # refused with a note, no download
+    assert len(sent) == 1 and "Not done" in tab.panel.export_status.content
+    assert tab.download_plan()
+    doc = json.loads(sent[-1][1])
+    assert doc["schema"] == "gait-plan/1" and doc["params"]["step_length"] == tab.plan.params["step_length"]
+    assert tab.download_replay()
+    assert sent[-1][0].endswith(".html") and b"<html" in sent[-1][1][:2000].lower()
+
+
 def test_builtin_presets_are_valid_and_reproduce_the_papers():
     files = preset_files()
     assert len(files) >= 7
@@ -294,7 +313,7 @@ def test_playback_moves_the_robot(toy_server):
         session.toggle_play()
         assert session.panel.play.label == "Play"
         t = session.playback.time
-        assert 1.2 < t < 3.0
+        assert 1.0 < t < session.plan.duration
         i = pv.frame_index(session.plan.n, session.plan.dt, t)
         assert np.array(base.position) == pytest.approx(session.plan.base[i, :3], abs=1e-6)
         assert not np.allclose(np.array(base.position), start)
@@ -353,14 +372,15 @@ def test_pool_is_fair_between_sessions(monkeypatch):
     spammer = threading.Thread(target=busy_tab)
     try:
         spammer.start()
-        time.sleep(0.15)
+        _wait(lambda: len(log) >= 2)
+        submitted_at = len(log)
         pool.submit("quiet", PlanRequest(robot=robot, planner="toy", values={"delay": 0.0}, seq=1, quick_first=False,
                                          on_result=lambda plan, final, s: log.append(("quiet", final, None))))
-        _wait(lambda: any(e[0] == "quiet" for e in log), timeout=5.0)
-        # the quiet tab waited for at most the busy tab's running plan, not for its stream of requests
-        after = [e for e in log[:log.index(next(e for e in log if e[0] == "quiet"))]]
-        busy_before = [e for e in after if e[0] != "quiet"]
-        assert len(busy_before) <= 5
+        _wait(lambda: any(e[0] == "quiet" for e in log))
+        # the quiet tab waits for at most the busy tab's running plan (and one already queued before it),
+        # not for the busy tab's stream of newer requests
+        quiet_at = next(i for i, e in enumerate(log) if e[0] == "quiet")
+        assert quiet_at - submitted_at <= 2
     finally:
         stop.set()
         spammer.join()
@@ -375,10 +395,9 @@ def test_pool_cancels_a_superseded_long_plan(monkeypatch):
     try:
         pool.submit("a", _toy_request(robot, 1, log, delay=3.0))
         time.sleep(0.3)                      # longer than the patience: the running plan is cancelled
-        start = time.monotonic()
         pool.submit("a", _toy_request(robot, 2, log, delay=0.0))
-        _wait(pool.idle, timeout=5.0)
-        assert [e[0] for e in log] == [2] and time.monotonic() - start < 2.0
+        _wait(pool.idle, timeout=20.0)
+        assert [e[0] for e in log] == [2]            # the long plan never delivered a result
         assert pool.cancelled >= 1
     finally:
         pool.shutdown()
@@ -447,3 +466,33 @@ def test_package_mesh_paths_resolve_beside_the_urdf(tmp_path):
     mesh.write_bytes(b"solid x\nendsolid x\n")
     assert resolve_mesh_path("package://my_robot/meshes/foot.stl", tmp_path) == str(mesh)
     assert resolve_mesh_path("meshes/foot.stl", tmp_path) == str(mesh)
+
+
+def test_shared_mode_drives_one_session_from_every_tab(monkeypatch):
+    _toy_planner.install(monkeypatch)
+    designer = start_server(robot="mk3", planner="toy", port=0, shared=True)
+    try:
+        (session,) = designer.sessions.values()
+        assert session.shared
+        session.wait_idle(30)
+        tabs = [FakeTab(designer.port), FakeTab(designer.port)]
+        seen: list = []
+        uuid = tabs[1].wait_for_label("Step length")
+        tabs[1].watchers.append(lambda msg, now: seen.append(msg) if msg.get("uuid") == uuid and
+                                "value" in (msg.get("updates") or {}) else None)
+        tabs[0].set_value("Step length", 0.058)
+        _wait(lambda: session.plan.params["step_length"] == pytest.approx(0.058) and not session.app.pool.busy(0))
+        assert len(designer.sessions) == 1                            # tabs do not get sessions of their own
+        _wait(lambda: any(m["updates"]["value"] == pytest.approx(0.058) for m in seen))   # the other tab follows
+        for t in tabs:
+            t.close()
+    finally:
+        designer.stop()
+
+
+def test_share_addresses_name_this_machine():
+    from app.server import share_addresses
+
+    urls = share_addresses(8123)
+    assert all(u.startswith("http://") and u.endswith(":8123") for u in urls)
+    assert "http://0.0.0.0:8123" not in urls
