@@ -75,8 +75,9 @@ class Panel:
         with tabs.add_tab("Metrics", icon=viser.Icon.GAUGE):
             self.metrics = gui.add_markdown("*No plan yet.*")
             self.warnings = gui.add_markdown("")
-        with tabs.add_tab("Plots", icon=viser.Icon.CHART_LINE):
-            self.plots = Plots(gui, session.robot)
+        plots_tab = tabs.add_tab("Plots", icon=viser.Icon.CHART_LINE)
+        with plots_tab:
+            self.plots = Plots(gui, session.robot, plots_tab)
         with tabs.add_tab("Compare", icon=viser.Icon.GIT_COMPARE):
             gui.add_markdown("Pin the current plan, then change parameters or the planner: the pinned plan stays "
                              "in the 3D view (grey, translucent robot) and in the plots (dashed grey).")
@@ -122,12 +123,15 @@ class Panel:
 
         @self.time.on_update
         def _(event: Any) -> None:
-            if not self._suspend:
-                s.seek(float(self.time.value))
+            t = _finite(self.time.value)
+            if not self._suspend and t is not None:
+                s.seek(t)
 
         @self.speed.on_update
         def _(event: Any) -> None:
-            s.set_speed(float(self.speed.value))
+            speed = _finite(self.speed.value) if self.speed.value in SPEEDS else None
+            if speed is not None:
+                s.set_speed(speed)
 
         @self.loop.on_update
         def _(event: Any) -> None:
@@ -168,8 +172,8 @@ class Panel:
 
         @self.export.on_click
         def _(event: Any) -> None:
-            s.export_table(self.export_format.value, float(self.export_rate.value), bool(self.export_allow.value),
-                           client=event.client)
+            s.export_table(self.export_format.value, _finite(self.export_rate.value) or 50.0,
+                           bool(self.export_allow.value), client=event.client)
 
         @self.replay.on_click
         def _(event: Any) -> None:
@@ -253,6 +257,15 @@ class Panel:
 
     def set_summary(self, text: str) -> None:
         self.summary.content = text
+
+
+def _finite(value: Any) -> float | None:
+    """``value`` as a finite float, or None (a browser can send anything)."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        return None
+    return v if math.isfinite(v) else None
 
 
 def _num(p: Any, value: Any) -> float | int:

@@ -135,13 +135,20 @@ CHARTS: tuple[ChartSpec, ...] = (
 
 
 class Plots:
-    """The charts of :data:`CHARTS` in the current GUI container of ``gui``."""
+    """The charts of :data:`CHARTS` in ``container`` (a GUI tab or folder of ``gui``).
 
-    def __init__(self, gui: Any, robot: Any, *, max_points: int = 500):
+    A chart whose set of curves changes (a pinned plan added, a planner with
+    other series) is replaced by a new one in the same place, so that its
+    data and series always reach the browser together.
+    """
+
+    def __init__(self, gui: Any, robot: Any, container: Any, *, max_points: int = 500):
         import viser.uplot as up
 
         self._up = up
         self.gui = gui
+        self.container = container
+        self._labels: dict[str, tuple[str, ...]] = {}
         self.robot = robot
         self.max_points = int(max_points)
         self._plan: Any = None
@@ -188,11 +195,20 @@ class Plots:
                                     points=up.Series_Points(show=False)))
             self._base[spec.key] = (tuple([t] + [_finite(s) for s in sampled]), len(t))
             data = self._base[spec.key][0] + (self._marker(t),)
-            h.series = tuple(series)
-            h.scales = {"x": up.Scale(time=False, auto=True), "now": up.Scale(auto=False, range=(0.02, 1.0))}
-            h.axes = (up.Axis(), up.Axis(), up.Axis(scale="now", show=False))
-            h.data = data
-            h.visible = True
+            labels = tuple(c[0] for c in curves)
+            if labels != self._labels.get(spec.key):
+                order = h.order
+                h.remove()
+                with self.container:
+                    h = self.handles[spec.key] = self.gui.add_uplot(
+                        data=data, series=tuple(series), title=spec.title, order=order, aspect=1.6,
+                        scales={"x": up.Scale(time=False, auto=True), "now": up.Scale(auto=False, range=(0.02, 1.0))},
+                        axes=(up.Axis(), up.Axis(), up.Axis(scale="now", show=False)))
+                self._labels[spec.key] = labels
+            else:
+                h.data = data
+                if not h.visible:
+                    h.visible = True
         self._note.content = ("Hover a chart to read values; drag to zoom, double-click to reset. "
                               "The thin red line is the playback time." +
                               ("  Dashed grey: the pinned plan." if pinned is not None else ""))

@@ -297,7 +297,6 @@ class PlanScene:
     # -- preparation (no scene calls) --------------------------------------
     def _prepare(self, plan: Any) -> _PlanData:
         robot = self.robot
-        n = int(plan.n)
         q_plan = np.asarray(plan.q, dtype=float)
         q_urdf = pv.reorder_columns(q_plan, pv.column_map(tuple(plan.joint_names), self._urdf_joints))
         q_robot = pv.reorder_columns(q_plan, pv.column_map(tuple(plan.joint_names), robot.joint_names))
@@ -306,8 +305,8 @@ class PlanScene:
         margin = margin_of(plan, robot)
         support = np.asarray(plan.support).astype(str)
         knee_side = _knee_sides(support)
-        return _PlanData(plan=plan, q=q_urdf, poses=self._poser.poses(q_urdf), margin=margin, knee_side=knee_side, bad_joints=bad,
-                         footprints=pv.footprints(plan))
+        return _PlanData(plan=plan, q=q_urdf, poses=self._poser.poses(q_urdf), margin=margin, knee_side=knee_side,
+                         bad_joints=bad, footprints=pv.footprints(plan))
 
     # -- drawing -----------------------------------------------------------
     def _put(self, key: str, handle: Any) -> Any:

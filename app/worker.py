@@ -71,12 +71,14 @@ class PlanningPool:
     """Worker threads that run :func:`planners.plan` for many sessions; see the module docstring."""
 
     def __init__(self, workers: int | None = None, *, patience: float = 1.0, stream_interval: float = 0.3,
-                 plan_fn: Callable[..., Any] | None = None):
+                 plan_fn: Callable[..., Any] | None = None, processes: bool = False):
         cores = os.cpu_count() or 1
         self.workers = max(1, min(int(workers) if workers else min(2, cores), cores))
         self.patience = float(patience)
         self.stream_interval = float(stream_interval)
         self._plan_fn = plan_fn
+        self.processes = bool(processes) and plan_fn is None
+        self._children: list[Any] = []
         self._cond = threading.Condition()
         self._pending: dict[Hashable, PlanRequest] = {}
         self._ready: collections.deque[Hashable] = collections.deque()
@@ -86,6 +88,7 @@ class PlanningPool:
         self.completed = 0
         self.cancelled = 0
         self.failed = 0
+        self._local = threading.local()
         self._threads = [threading.Thread(target=self._loop, name=f"planner-{k}", daemon=True)
                          for k in range(self.workers)]
         for t in self._threads:
@@ -145,6 +148,9 @@ class PlanningPool:
         deadline = time.monotonic() + timeout
         for t in self._threads:
             t.join(max(0.0, deadline - time.monotonic()))
+        for child in list(self._children):
+            child.stop()
+        self._children.clear()
 
     # -- workers -----------------------------------------------------------
     def _next(self) -> _Job | None:
@@ -161,6 +167,15 @@ class PlanningPool:
         return None
 
     def _loop(self) -> None:
+        if self.processes:
+            try:
+                from .plan_process import PlannerProcess
+
+                self._local.child = PlannerProcess(stream_interval=self.stream_interval)
+                self._children.append(self._local.child)
+            except Exception:            # no child process here: plan in this thread instead
+                traceback.print_exc()
+                self._local.child = None
         while True:
             with self._cond:
                 job = None
@@ -181,9 +196,22 @@ class PlanningPool:
                         self._ready.append(job.key)   # at the back: the other keys go first
                     self._cond.notify()
 
-    def _plan(self, *args: Any, **kwargs: Any) -> Any:
+    def _plan(self, job: _Job, spec: Any, values: dict[str, Any], *, stream: bool) -> Any:
+        """Run one stage of ``job``: in this worker's child process, or in this thread."""
+        req = job.request
+        child = getattr(self._local, "child", None)
+        if child is not None:
+            def partial(plan: Any) -> None:
+                _call(req.on_result, plan, False, req.seq)
+
+            return child.plan(req.robot, spec, values, cancel=job.cancel,
+                              on_progress=(lambda p: _call(req.on_progress, p, req.seq)) if stream else None,
+                              on_partial=partial if stream and req.on_result is not None else None,
+                              delay_first_stream=job.streamed_first, busy=lambda: bool(self._ready))
         fn = self._plan_fn or registry.plan
-        return fn(*args, **kwargs)
+        if not stream:
+            return fn(req.robot, spec, values, cancel=job.cancel)
+        return fn(req.robot, spec, values, cancel=job.cancel, on_progress=self._progress_relay(job, spec))
 
     def _run(self, job: _Job) -> None:
         req = job.request
@@ -193,7 +221,7 @@ class PlanningPool:
                 quick = _quick_values(spec, req.values) if req.quick_first else None
                 if quick is not None:
                     job.stage = "quick"
-                    result = self._plan(req.robot, spec, quick, cancel=job.cancel)
+                    result = self._plan(job, spec, quick, stream=False)
                     _call(req.on_result, result, False, req.seq)
                     with self._cond:
                         if job.superseded or job.key in self._pending:
@@ -206,8 +234,7 @@ class PlanningPool:
                             return
                 else:
                     job.stage = "quick"       # single stage: allowed to finish unless it runs long
-            result = self._plan(req.robot, spec, req.values, cancel=job.cancel,
-                                on_progress=self._progress_relay(job, spec))
+            result = self._plan(job, spec, req.values, stream=True)
             self.completed += 1
             _call(req.on_result, result, True, req.seq)
         except PlanCancelled:

@@ -42,7 +42,7 @@ if {toy!r}:
         def setattr(self, o, k, v): setattr(o, k, v)
     _toy_planner.install(_Patch())
 from app.server import start_server
-d = start_server(robot={robot!r}, planner={planner!r}, port=0)
+d = start_server(robot={robot!r}, planner={planner!r}, port=0, processes=not {toy!r})
 print("PORT", d.port, flush=True)
 try:
     sys.stdin.read()
@@ -78,11 +78,8 @@ class ChildServer:
             self.stderr.append(line)
 
     def rss_mb(self) -> float:
-        with open(f"/proc/{self.proc.pid}/status") as f:
-            for line in f:
-                if line.startswith("VmRSS:"):
-                    return int(line.split()[1]) / 1024.0
-        return float("nan")
+        """Resident memory [MB] of the server and its planning processes."""
+        return sum(_rss_mb(pid) for pid in [self.proc.pid] + _children(self.proc.pid))
 
     def stop(self) -> None:
         if self.proc.poll() is None:
@@ -92,6 +89,29 @@ class ChildServer:
             except Exception:
                 self.proc.kill()
                 self.proc.wait(timeout=5)
+
+
+def _rss_mb(pid: int) -> float:
+    try:
+        with open(f"/proc/{pid}/status") as f:
+            for line in f:
+                if line.startswith("VmRSS:"):
+                    return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    return 0.0
+
+
+def _children(pid: int) -> list[int]:
+    """Child processes of ``pid`` (started by any of its threads)."""
+    out: list[int] = []
+    try:
+        for task in os.listdir(f"/proc/{pid}/task"):
+            with open(f"/proc/{pid}/task/{task}/children") as f:
+                out += [int(x) for x in f.read().split()]
+    except OSError:
+        pass
+    return out
 
 
 class Probe:
@@ -272,7 +292,7 @@ def main(argv: list[str] | None = None) -> None:
     if lat:
         print(f"  latency to the next /traces/zmp: p50 {1000 * statistics.median(lat):.0f} ms, "
               f"p95 {1000 * _pct(lat, 0.95):.0f} ms, max {1000 * max(lat):.0f} ms")
-    print(f"  server memory: {r['rss_before']:.0f} MB before, {r['rss_after']:.0f} MB after, "
+    print(f"  server memory (with its planning processes): {r['rss_before']:.0f} MB before, {r['rss_after']:.0f} MB after, "
           f"{r['rss_closed']:.0f} MB once the tabs closed")
 
 

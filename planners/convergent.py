@@ -34,7 +34,8 @@ rest there).  Setting ∇J = 0:
     (Lᵀ W L + (k/4) DᵀD) e = Lᵀ W e_zmp − (k/4) Dᵀ D X,     W = diag(1/(1 + 2c_t)²)
 
 a symmetric positive definite pentadiagonal system, solved with banded
-Cholesky (``scipy.linalg.solveh_banded``) in O(N).  Interior bands for
+Cholesky in O(N); the factor (:class:`BandedFactor`) depends on A, Δt and k
+only and is kept over the iterations in which they do not change.  Interior bands for
 constant c: diagonal ``((1+2c)² + 2c²)/(1+2c)² + 6k/4``, first off-diagonal
 ``−2c(1+2c)/(1+2c)² − 4k/4``, second ``c²/(1+2c)² + k/4`` — planner-math note
 A2's matrix with ``k_A2 = k (1+2c)²/4`` (checked).  The note smooths the
@@ -55,9 +56,8 @@ import numpy as np
 import scipy.linalg
 
 from robots.ik import com_ik, whole_body_ik
-from robots.kinematics import center_of_mass
 from robots.rotations import yaw_matrix
-from robots.zmp import multibody_zmp
+from robots.zmp import zmp_and_com
 
 from .context import PlanContext
 from .gait import Motion
@@ -90,17 +90,13 @@ def tridiag_gram(lo: np.ndarray, di: np.ndarray, up: np.ndarray, w: np.ndarray) 
     return ab
 
 
-def rectification_system(e_zmp: np.ndarray, A: np.ndarray | float, dt: float, k: float,
-                         X: np.ndarray | None = None, *, smooth: str = "trajectory") -> tuple[np.ndarray, np.ndarray]:
-    """The banded normal equations of Eq. 15 over the interior samples.
+def rectification_matrix(A: np.ndarray | float, dt: float, k: float, n: int) -> np.ndarray:
+    """The band ``(3, n−2)`` (upper form) of ``Lᵀ W L + (k/4) DᵀD`` of Eq. 15 over the interior samples.
 
-    ``e_zmp (N,)`` or ``(N, d)`` ZMP error [m]; ``A`` = z_g/g [s²] scalar or
-    (N,); ``dt`` [s]; ``k`` ≥ 0 the smoothness weight; ``X`` the current COG
-    trajectory (same shape as e_zmp) for ``smooth="trajectory"``.
-    Returns ``(ab (3, N−2), rhs (N−2, …))`` in ``solveh_banded``'s upper form.
+    ``A`` = z_g/g [s²] scalar or (n,); ``dt`` [s]; ``k`` ≥ 0; ``n`` ≥ 3
+    samples.  It depends on these alone, so one factorisation
+    (:class:`BandedFactor`) serves every iteration in which they stay.
     """
-    e = np.asarray(e_zmp, dtype=float)
-    n = e.shape[0]
     if n < 3:
         raise ValueError("the rectification needs at least three samples")
     A_t = np.broadcast_to(np.asarray(A, dtype=float), (n,))[1:-1]
@@ -110,6 +106,25 @@ def rectification_system(e_zmp: np.ndarray, A: np.ndarray | float, dt: float, k:
     ab = tridiag_gram(-c, 1.0 + 2.0 * c, -c, w)
     one = np.ones(m)
     ab += tridiag_gram(one, -2.0 * one, one, np.full(m, 0.25 * k))
+    return ab
+
+
+def rectification_rhs(e_zmp: np.ndarray, A: np.ndarray | float, dt: float, k: float,
+                      X: np.ndarray | None = None, *, smooth: str = "trajectory") -> np.ndarray:
+    """The right-hand side ``Lᵀ W e_zmp − (k/4) DᵀD X`` (N−2, …) of Eq. 15's normal equations.
+
+    Arguments as :func:`rectification_system`; ``smooth="rectification"``
+    drops the ``DᵀD X`` term (planner-math note A2).
+    """
+    e = np.asarray(e_zmp, dtype=float)
+    n = e.shape[0]
+    if n < 3:
+        raise ValueError("the rectification needs at least three samples")
+    if smooth not in ("trajectory", "rectification"):
+        raise ValueError("smooth must be 'trajectory' (Eq. 15 as printed) or 'rectification' (note A2)")
+    A_t = np.broadcast_to(np.asarray(A, dtype=float), (n,))[1:-1]
+    c = A_t / (dt * dt)
+    w = 1.0 / (1.0 + 2.0 * c) ** 2
     ei = e[1:-1]
     wei = (w * ei.T).T if ei.ndim > 1 else w * ei
     # Lᵀ (W e): (Lᵀ v)_j = (1+2c_j) v_j − c_{j−1} v_{j−1} − c_{j+1} v_{j+1}
@@ -121,30 +136,69 @@ def rectification_system(e_zmp: np.ndarray, A: np.ndarray | float, dt: float, k:
     if smooth == "trajectory" and k > 0:
         if X is None:
             raise ValueError("smooth='trajectory' needs the current trajectory X")
-        Xa = np.asarray(X, dtype=float)
-        dx = Xa[2:] - 2.0 * Xa[1:-1] + Xa[:-2]           # (D X) on the interior rows, X's ends included
-        # Dᵀ(DX): (Dᵀ v)_j = v_{j−1} − 2 v_j + v_{j+1}
-        dtd = -2.0 * dx
-        dtd[1:] += dx[:-1]
-        dtd[:-1] += dx[1:]
-        rhs -= 0.25 * k * dtd
-    elif smooth not in ("trajectory", "rectification"):
-        raise ValueError("smooth must be 'trajectory' (Eq. 15 as printed) or 'rectification' (note A2)")
-    return ab, rhs
+        rhs -= 0.25 * k * _second_difference_gram(np.asarray(X, dtype=float))
+    return rhs
+
+
+def _second_difference_gram(X: np.ndarray) -> np.ndarray:
+    """``Dᵀ (D X)`` on the interior rows, X's end samples included in ``D X``; (N−2, …)."""
+    dx = X[2:] - 2.0 * X[1:-1] + X[:-2]
+    # Dᵀ(DX): (Dᵀ v)_j = v_{j−1} − 2 v_j + v_{j+1}
+    dtd = -2.0 * dx
+    dtd[1:] += dx[:-1]
+    dtd[:-1] += dx[1:]
+    return dtd
+
+
+def rectification_system(e_zmp: np.ndarray, A: np.ndarray | float, dt: float, k: float,
+                         X: np.ndarray | None = None, *, smooth: str = "trajectory") -> tuple[np.ndarray, np.ndarray]:
+    """The banded normal equations of Eq. 15 over the interior samples.
+
+    ``e_zmp (N,)`` or ``(N, d)`` ZMP error [m]; ``A`` = z_g/g [s²] scalar or
+    (N,); ``dt`` [s]; ``k`` ≥ 0 the smoothness weight; ``X`` the current COG
+    trajectory (same shape as e_zmp) for ``smooth="trajectory"``.
+    Returns ``(ab (3, N−2), rhs (N−2, …))`` in ``solveh_banded``'s upper form.
+    """
+    rhs = rectification_rhs(e_zmp, A, dt, k, X, smooth=smooth)
+    return rectification_matrix(A, dt, k, np.asarray(e_zmp).shape[0]), rhs
+
+
+class BandedFactor:
+    """The banded Cholesky factor of a symmetric positive definite matrix given in upper band form ``ab``.
+
+    ``solve(rhs)`` equals ``scipy.linalg.solveh_banded(ab, rhs)`` (the same
+    LAPACK factorisation and triangular solves) without factorising again.
+    """
+
+    def __init__(self, ab: np.ndarray):
+        self.n = int(ab.shape[1])
+        self._cb = scipy.linalg.cholesky_banded(ab, lower=False, check_finite=False)
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        """``M⁻¹ rhs`` for ``rhs (n,)`` or ``(n, d)``."""
+        return scipy.linalg.cho_solve_banded((self._cb, False), rhs, check_finite=False)
 
 
 def rectification(e_zmp: np.ndarray, A: np.ndarray | float, dt: float, k: float,
-                  X: np.ndarray | None = None, *, smooth: str = "trajectory") -> np.ndarray:
+                  X: np.ndarray | None = None, *, smooth: str = "trajectory",
+                  factor: BandedFactor | None = None) -> np.ndarray:
     """The COG rectification ``e_g`` minimising Eq. 15 over all samples (zero at both ends).
 
     ``e_zmp (N,)`` or ``(N, d)`` [m] = X_zmp^ref − X_zmp; ``A`` [s²] scalar or
     (N,); ``dt`` [s]; ``k`` the dimensionless smoothness; ``X`` the current
     COG trajectory (needed for the paper's smoothness of ``X + e``).
+    ``factor``: the :class:`BandedFactor` of ``rectification_matrix(A, dt, k, N)``
+    kept from an earlier iteration (made here when None).
     Returns ``e_g`` with the shape of ``e_zmp`` [m].
     """
-    ab, rhs = rectification_system(e_zmp, A, dt, k, X, smooth=smooth)
-    out = np.zeros_like(np.asarray(e_zmp, dtype=float))
-    out[1:-1] = scipy.linalg.solveh_banded(ab, rhs, lower=False, check_finite=False)
+    e = np.asarray(e_zmp, dtype=float)
+    rhs = rectification_rhs(e, A, dt, k, X, smooth=smooth)
+    if factor is None:
+        factor = BandedFactor(rectification_matrix(A, dt, k, e.shape[0]))
+    elif factor.n != e.shape[0] - 2:
+        raise ValueError(f"the factor was made for {factor.n + 2} samples, not {e.shape[0]}")
+    out = np.zeros_like(e)
+    out[1:-1] = factor.solve(rhs)
     return out
 
 
@@ -159,27 +213,34 @@ def banded_to_dense(ab: np.ndarray) -> np.ndarray:
     return M
 
 
-def smooth_toward(target: np.ndarray, k: float, X: np.ndarray) -> np.ndarray:
-    """Eq. 19: ``argmin Σ (e_t − target_t)² + k ((D (e + X))_t / 2)²`` with e = 0 at both ends.
-
-    ``target (N,)`` [m], ``X (N,)`` the current trajectory [m], ``k`` ≥ 0.
-    """
-    tgt = np.asarray(target, dtype=float)
-    n = tgt.size
+def smooth_toward_factor(k: float, n: int) -> BandedFactor:
+    """The factorised matrix ``I + (k/4) DᵀD`` of :func:`smooth_toward` for ``n`` ≥ 3 samples (it depends on k and n only)."""
     m = n - 2
-    if m < 1:
-        return np.zeros(n)
     one = np.ones(m)
     ab = tridiag_gram(np.zeros(m), one, np.zeros(m), one)
     ab += tridiag_gram(one, -2.0 * one, one, np.full(m, 0.25 * k))
-    Xa = np.asarray(X, dtype=float)
-    dx = Xa[2:] - 2.0 * Xa[1:-1] + Xa[:-2]
-    dtd = -2.0 * dx
-    dtd[1:] += dx[:-1]
-    dtd[:-1] += dx[1:]
-    rhs = tgt[1:-1] - 0.25 * k * dtd
-    out = np.zeros(n)
-    out[1:-1] = scipy.linalg.solveh_banded(ab, rhs, lower=False, check_finite=False)
+    return BandedFactor(ab)
+
+
+def smooth_toward(target: np.ndarray, k: float, X: np.ndarray, *, factor: BandedFactor | None = None) -> np.ndarray:
+    """Eq. 19: ``argmin Σ (e_t − target_t)² + k ((D (e + X))_t / 2)²`` with e = 0 at both ends.
+
+    ``target (N,)`` [m], ``X (N,)`` the current trajectory [m], ``k`` ≥ 0; or
+    both ``(N, d)``: d independent columns in one solve.  ``factor``: the
+    :func:`smooth_toward_factor` of (k, N) kept by the caller (made here when None).
+    """
+    tgt = np.asarray(target, dtype=float)
+    n = tgt.shape[0]
+    m = n - 2
+    if m < 1:
+        return np.zeros(tgt.shape)
+    if factor is None:
+        factor = smooth_toward_factor(k, n)
+    elif factor.n != m:
+        raise ValueError(f"the factor was made for {factor.n + 2} samples, not {n}")
+    rhs = tgt[1:-1] - 0.25 * k * _second_difference_gram(np.asarray(X, dtype=float))
+    out = np.zeros(tgt.shape)
+    out[1:-1] = factor.solve(rhs)
     return out
 
 
@@ -226,7 +287,9 @@ def solve_motion(robot: Any, target: np.ndarray, feet: dict[str, np.ndarray], ba
     Without ``previous`` the waist comes from ``robots.ik.com_ik``; with it,
     the previous waist moves by ``target − previous.com`` (the change of the
     target plus the COM error left last time) and the legs follow by
-    ``robots.ik.whole_body_ik``.  ``base_rot (N,3,3)`` the waist orientation;
+    ``robots.ik.whole_body_ik``, started from the previous joints (the numeric
+    leg solver then needs a few steps only).  The COM and the multi-body ZMP
+    come from one pass of kinematics.  ``base_rot (N,3,3)`` the waist orientation;
     ``adjust(base) -> base`` may move the waist before the legs are solved
     (the straight-legged planner keeps the hips within reach).
     """
@@ -237,9 +300,8 @@ def solve_motion(robot: Any, target: np.ndarray, feet: dict[str, np.ndarray], ba
         base[:, :3] += (target - previous.com) / previous.slope
         if adjust is not None:
             base = adjust(base)
-        q, short = whole_body_ik(robot, base, feet, q_rest=q_rest)
-    com = center_of_mass(robot, base, q)
-    zmp = multibody_zmp(robot, base, q, dt)
+        q, short = whole_body_ik(robot, base, feet, q_rest=q_rest, q_init=previous.q)
+    zmp, com = zmp_and_com(robot, base, q, dt)
     slope = np.ones(3)
     if previous is not None:
         # per-axis secant estimate of d com / d waist over the whole walk (a per-frame estimate
@@ -279,12 +341,16 @@ def converge(robot: Any, state: WalkState, zmp_ref: np.ndarray, feet: dict[str, 
     converged = False
     diverged = False
     done = 0
+    factor: BandedFactor | None = None   # Eq. 15's matrix depends on A, dt and k only: kept while A stays
+    factor_A = None
     for i in range(1, int(iterations) + 1):
         if ctx is not None:
             ctx.check()
         e_zmp = zmp_ref - state.zmp
         A = np.maximum(state.target[:, 2], 1e-3) / GRAVITY
-        e_g = rectification(e_zmp, A, dt, smoothness, state.target[:, :2])
+        if factor is None or not np.array_equal(A, factor_A):
+            factor, factor_A = BandedFactor(rectification_matrix(A, dt, smoothness, A.size)), A
+        e_g = rectification(e_zmp, A, dt, smoothness, state.target[:, :2], factor=factor)
         if modify is not None:
             rect = modify(i, state, e_zmp, e_g)
         else:

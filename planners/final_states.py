@@ -50,6 +50,17 @@ rest) → exchange (:func:`planners.lateral.stamping_roll`; defaults Table 2:
 weight onto the first support foot (to the mid-step lean, at rest), the
 first step holds that lean for its first half, and the last step mirrors it.
 
+Turning
+-------
+``turn`` turns the walk by the coordinate transformation of the footsteps
+(Kurazume Sec. II-A), as strategy I does: each new footprint but the
+closing one turns by ``turn`` from the support foot, the swing sole turning
+on the way (its hip yaw), the pelvis keeping the mean heading of the feet
+(:func:`planners.pendulum_gait.turning_yaws`); the pendulum planes turn with
+the support foot at each exchange, and the swing foot lands where its
+joints put it.  After ``n_steps`` steps the walk heads ``(n_steps − 1) ·
+turn`` — the closing step lands beside the last footprint.
+
 Stability ranges
 ----------------
 Before sampling, the steady step is checked on the linearised models (the
@@ -74,11 +85,12 @@ from . import lateral as la
 from .context import PlanContext
 from .cubic import cubic, quintic
 from .errors import InfeasiblePlanError, ParamError
-from .gait import Footstep, Motion
+from .gait import Motion
 from .params import Param, shared
 from .pendulum_gait import (
-    SIDES, Footprint, LegLayout, Phase, Segment, assemble, base_on_support, landing_print, leg_layout, other,
-    phase_samples, side_sign, single_support_joints, sole_pose, standing_prints,
+    SIDES, FootLog, Footprint, LegLayout, Segment, assemble, base_on_support, landing_print, leg_layout, other,
+    phase_samples, require_hip_yaw, side_sign, single_support_joints, sole_pose, standing_prints, step_phases,
+    swing_in_own_frame, turn_leg, turning_yaws,
 )
 from .registry import Planner
 
@@ -116,6 +128,7 @@ PARAMS: tuple[Param, ...] = (
     Param("lateral_rate", "Lateral rate", 109.0, 0.0, 300.0, 1.0, "deg/s",
           "roll rate of the legs at the support exchange (Table 2: 109°/s)"),
     shared("swing_height", default=0.012, max=0.04, help="lift of the swing foot at mid-step (Eq. 11's knee term)"),
+    shared("turn", min=-5.0, max=5.0, help="heading change per step [deg] (coordinate transformation of the footsteps)"),
     shared("dt"),
 )
 
@@ -282,6 +295,8 @@ def run(robot: Any, params: dict[str, Any], ctx: PlanContext) -> Motion:
     lean = -math.radians(float(params["lateral_lean"]))
     lrate = math.radians(float(params["lateral_rate"]))
     swing_h = float(params["swing_height"])
+    turn = math.radians(float(params["turn"]))
+    require_hip_yaw(robot, turn)
     first = "left"
     sides = [first if k % 2 == 0 else other(first) for k in range(n)]
 
@@ -314,15 +329,13 @@ def run(robot: Any, params: dict[str, Any], ctx: PlanContext) -> Motion:
             "(the robot's own lateral pendulum) or a smaller lean")
     ctx.check()
 
-    phases = [Phase("double", 0.0, T, 0)] + [Phase("single", T + k * T, T, k + 1) for k in range(n)]
-    phases.append(Phase("double", T + n * T, T, n + 1))
+    phases = step_phases(n, T, T, 0.0, T)
     t, idx, boundary = phase_samples(phases, dt)
-    prints = standing_prints(robot)
-    on_time = {s: 0.0 for s in SIDES}
-    footsteps: list[Footstep] = []
+    log = FootLog(robot)
     segments: list[Segment] = []
     steps_info = []
     state = (np.zeros(5), np.zeros(5))
+    lat_start = roll_off = None
     for k in range(n):
         ctx.check()
         sup, sw = sides[k], other(sides[k])
@@ -341,7 +354,7 @@ def run(robot: Any, params: dict[str, Any], ctx: PlanContext) -> Motion:
             phi1 = np.full(tt.size, lean)
             dphi1 = ddphi1 = np.zeros(tt.size)
         else:
-            phi1, dphi1, ddphi1 = la.stamping_roll(lean, lrate, T, tt, start=(lean, 0.0) if k == 0 else None,
+            phi1, dphi1, ddphi1 = la.stamping_roll(lean, lrate, T, tt, start=(lean, 0.0) if k == 0 else lat_start,
                                                    end=(lean, 0.0) if k == n - 1 else None)
             if k == 0:
                 hold = tt < T / 2
@@ -350,8 +363,20 @@ def run(robot: Any, params: dict[str, Any], ctx: PlanContext) -> Motion:
                 hold = tt >= T / 2
                 phi1[hold], dphi1[hold], ddphi1[hold] = lean, 0.0, 0.0
         rho = side_sign(sup) * phi1
-        q = single_support_joints(robot, sup, theta, roll_support=rho, roll_swing=rho)
-        pr = prints[sup]
+        pr = log.prints[sup]
+        # heading: each new footprint turns by `turn` (not the closing one); the pelvis keeps the mean of the feet,
+        # the swing leg keeps the models' posture in the world (its own foot's frame is turned)
+        turn_k = turn if k < n - 1 else 0.0
+        yaw_sw, yaw_pel = turning_yaws(pr.yaw, log.prints[sw].yaw, pr.yaw + turn_k, tt / T)
+        joint_theta, roll_sw = theta, rho
+        if turn:
+            roll_sw = rho
+            if roll_off is not None:   # the swing leg's roll joins the support leg's over the first half step
+                roll_sw = rho + quintic((roll_off[0], roll_off[1], 0.0), (0.0, 0.0, 0.0), T / 2, np.minimum(tt, T / 2))[0].ravel()
+            joint_theta = theta.copy()
+            joint_theta[:, 3], joint_theta[:, 4], roll_sw = swing_in_own_frame(legs[sw], theta, roll_sw, yaw_sw - pr.yaw)
+        q = single_support_joints(robot, sup, joint_theta, roll_support=rho, roll_swing=roll_sw, pelvis_yaw=yaw_pel,
+                                  support_yaw=pr.yaw, swing_yaw=yaw_sw)
         R_s, p_s = sole_pose(np.full(tt.size, pr.x), np.full(tt.size, pr.y), np.full(tt.size, pr.yaw))
         base = base_on_support(robot, q, sup, R_s, p_s)
         land = landing_print(robot, base, q, sw)
@@ -361,18 +386,20 @@ def run(robot: Any, params: dict[str, Any], ctx: PlanContext) -> Motion:
         th_t, w_t = b1_to_table(thf, wf)
         steps_info.append({"step": k + 1, "support": sup, "final_state_deg": th_t.tolist(),
                            "final_rate_deg_s": w_t.tolist(), "phi_s_deg": math.degrees(step.phi_s),
-                           "step_length_m": float(math.cos(pr.yaw) * (land.x - pr.x) + math.sin(pr.yaw) * (land.y - pr.y))})
+                           "step_length_m": float(math.cos(pr.yaw) * (land.x - pr.x) + math.sin(pr.yaw) * (land.y - pr.y)),
+                           "heading_deg": math.degrees(land.yaw)})
         segments.append(Segment(sup, base[:-1], q[:-1], zref,
                                 {"theta1_deg": np.degrees(theta[:-1, 0]), "phi1_deg": np.degrees(phi1[:-1])}))
-        footsteps.append(Footstep(sw, prints[sw].x, prints[sw].y, prints[sw].yaw, on_time[sw], ph.t0))
-        on_time[sw] = ph.t1
-        prints[sw] = land
-        state = relabel(theta[-1], rate[-1])
+        log.step(sw, land, ph.t0, ph.t1)
+        state, lat_start, roll_off = relabel(theta[-1], rate[-1]), None, None
+        if turn_k:                  # the next step's models live in the new support foot's frame
+            end = np.array([T - 1e-4, T])
+            state, lat_start, roll_off = turned_exchange(legs, sup, turn_k, sagittal_step(step, T, end)[0],
+                                                         la.stamping_roll(lean, lrate, T, end)[0], 1e-4)
         ctx.report((k + 1) / (n + 2), f"step {k + 1} of {n}")
-    for s in SIDES:
-        footsteps.append(Footstep(s, prints[s].x, prints[s].y, prints[s].yaw, on_time[s], phases[-1].t1))
+    footsteps = log.close(phases[-1].t1)
     start = weight_shift(robot, standing_prints(robot)[sides[0]], sides[0], t[idx[0]], T, 0.0, lean)
-    stop = weight_shift(robot, prints[sides[-1]], sides[-1], t[idx[-1]] - phases[-1].t0, T, lean, 0.0)
+    stop = weight_shift(robot, log.prints[sides[-1]], sides[-1], t[idx[-1]] - phases[-1].t0, T, lean, 0.0)
     info = {
         "strategy": "II (final states of the single-leg support)",
         "final_state": str(params["final_state"]),
@@ -389,6 +416,25 @@ def run(robot: Any, params: dict[str, Any], ctx: PlanContext) -> Motion:
     motion = assemble(robot, dt, [start] + segments + [stop], footsteps, info)
     label_double(robot, motion, boundary)
     return motion
+
+
+def turned_exchange(legs: dict[str, LegLayout], sup: str, turn: float, theta2: np.ndarray, phi2: np.ndarray,
+                    dt_fd: float) -> tuple[tuple[np.ndarray, np.ndarray], tuple[float, float]]:
+    """The next step's start when the new support foot is turned by ``turn`` [rad]: the sagittal state (θ, θ̇), the
+    lateral (φ1, φ̇1) of the models in the new foot's frame and the swing leg's roll offset (ρ, ρ̇) from the support
+    leg's, from the last two frames ``dt_fd`` [s] apart of this step's θ ``(2, 5)`` and φ1 ``(2,)`` —
+    :func:`relabel` with both legs' lines turned (they stand parallel in the world,
+    :func:`planners.pendulum_gait.swing_in_own_frame`)."""
+    sw = other(sup)
+    rho = side_sign(sup) * np.asarray(phi2, dtype=float)
+    th = np.array([relabel(v, np.zeros(5))[0] for v in theta2])
+    a1, a2, r = turn_leg(legs[sw], th[:, 0], th[:, 1], rho, turn)            # the new support leg
+    b1, b2, r2 = turn_leg(legs[sup], -th[:, 4], -th[:, 3], rho, turn)         # the new swing leg
+    new = np.column_stack([a1, a2, th[:, 2], -b2, -b1])
+    phi = side_sign(sw) * r
+    off = r2 - r                   # parallel in the world, the legs' rolls differ a little in the turned frame
+    return ((new[1], (new[1] - new[0]) / dt_fd), (float(phi[1]), float((phi[1] - phi[0]) / dt_fd)),
+            (float(off[1]), float((off[1] - off[0]) / dt_fd)))
 
 
 def _zmp_world(print_: Footprint, sup: str, forward: np.ndarray, inward: np.ndarray) -> np.ndarray:

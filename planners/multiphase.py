@@ -1,30 +1,38 @@
 """Furuta strategy IV: the multi-phase gait with its inherently ZMP-stable toe phase, planner ``multiphase`` (Sec. 3.7).
 
-Each step has four phases (Fig. 18):
+Each step has four phases (Fig. 18); the robot is the single-link pendulum
+of Fig. 19 about its sole centre and its toe edge, linearised on the robot
+itself (:mod:`planners.pivot_pendulum`):
 
 * **II, sole support** — the support sole flat, its ankle free: the support
-  leg's shank and thigh follow Eq. 29 from the state the double support
-  produced to the transition state (θ_sf, θ̇_sf) (the leg turning as one link,
-  its knee flexed by ``knee_bend``), during the first ``transition`` of the
-  single support;
-* **III, toe support** — the support ankle is locked: the sole turns about
-  its toe edge and the robot falls forward as the single-link pendulum of
-  Fig. 19 about the toe (ankle and knee keep their angles, the hip keeps the
-  trunk upright), linearised on the robot itself (:func:`toe_mode`: the
-  robot's inertia about the toe, larger than M L_t², sets its speed).  The transition is the
-  inelastic collision of Eq. 35,
-  ``θ̇_ti = (L_s/L_t) cos(θ_ti − θ_sf) θ̇_sf``; the ZMP sits on the toe edge, so
-  the swing foot may be re-aimed freely: a step length changed in the middle
-  of this phase (``step_length_change`` at step ``change_step``, Fig. 26:
-  60 → 80 mm) re-plans the swing path from its current position and speed,
-  and the following steps keep the new length;
+  leg turns as one link (knee flexed by ``knee_bend``, trunk upright) from
+  the state the double support produced to the transition state
+  (θ_sf, θ̇_sf), the ZMP — the quantity controlled in this phase — moving
+  along a smooth profile that arrives just behind the toe edge;
+* **III, toe support** — the support ankle locks (over a few hundredths of a
+  second, the inelastic collision of Eq. 35 spread so that positions stay
+  continuous and accelerations bounded, see :mod:`planners.pivot_pendulum`)
+  and the robot falls forward about its toe edge, heel rising: the ZMP is on
+  the toe edge throughout, so the swing foot may be re-aimed freely: a step
+  length changed in the middle of this phase (``step_length_change`` at step
+  ``change_step``, Fig. 26: 60 → 80 mm) re-plans the swing path from its
+  current position and speed, and the following steps keep the new length;
 * **IV, shock absorbing** and **I, accelerating** — one double support (the
   rear sole still on its toe, the front one flat), the waist moving as the
   single-link pendulum on the hull of the feet with its length varied to
-  give the next sole support its state (:mod:`planners.double_support`):
-  its exit speed is the one that brings the waist to the transition point
-  at the transition speed over the double and the sole phases (constant
-  acceleration), which keeps the walk's speed at step length / period.
+  give the next sole support its state (:mod:`planners.hull_pendulum`):
+  along the walk it leaves the divergent component of motion that the next
+  sole phase's pendulum needs for its ZMP profile.  The walk starts with an
+  accelerating double support (feet side by side) that gives the first sole
+  phase the same start, and the last step stops on its sole.
+
+The model leaves out the swing leg and the lateral sway; the walk is
+therefore planned in passes: the multi-body ZMP of each pass (the stencil of
+:func:`robots.zmp.multibody_zmp`, as the evaluation uses) minus the design
+ZMP is fed to the next pass's sole and toe phases as a disturbance to
+compensate, until the multi-body ZMP is within ``ZMP_TOLERANCE`` of the
+design wherever that lies near the sole's edge (``Motion.history`` lists the
+largest deviation per pass).  Phase durations are whole numbers of samples.
 
 Angular momentum (Eqs. 34–40)
 -----------------------------
@@ -44,12 +52,14 @@ The angular momentum about the ankle is H = M_m L_s² θ̇_s.  Each step's
 and the series ``angular_momentum`` / ``angular_momentum_low`` /
 ``angular_momentum_high`` give the single-link model's momentum of the
 planned centre of mass (about the ankle, about the toe in the toe phase)
-and the bounds, and
-``angular_momentum_measured`` the whole robot's angular momentum about the
-support ankle (pinocchio's centroidal momentum of the planned motion) at
-each transition.  The sole pitch of the toe phase is in the series
-``<side>_sole_pitch`` (positive: heel up); the feet rows stay the sole
-centre x y z and yaw.
+and the bounds, and ``angular_momentum_measured`` the whole robot's angular
+momentum about the support ankle (pinocchio's centroidal momentum of the
+planned motion) at each transition.  ``info["collision"]`` compares the toe
+rate after the lock with Eq. 35.  The sole pitch of the toe phase is in the
+series ``<side>_sole_pitch`` (positive: heel up); the feet rows stay the
+sole centre x y z and yaw.  ``turn`` turns the walk by the coordinate
+transformation of the footsteps (Kurazume Sec. II-A,
+:func:`planners.pendulum_gait.next_print`).
 """
 from __future__ import annotations
 
@@ -59,24 +69,24 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from robots.ik import leg_ik
 from robots.kinematics import center_of_mass
 from robots.rotations import base_to_pinocchio
-from robots.zmp import zmp_from_com
+from robots.zmp import multibody_zmp, zmp_from_com
 
 from . import lateral as la
+from . import pivot_pendulum as pp
 from .context import PlanContext
-from .cubic import cubic, quintic
-from .double_support import (
-    DSContext, _cosh, _reorder, _support_state, _waist_state, crouch_angles, crouch_shift, lateral_apex,
-    solve_double_support, support_angles,
-)
+from .cubic import cubic
 from .errors import InfeasiblePlanError, ParamError
-from .gait import Footstep, Motion
+from .gait import Motion
+from .hull_pendulum import (
+    DoubleSupport, lateral_apex, lateral_exit, side_by_side, single_support_roll, turned_single_support,
+)
 from .params import Param, shared
 from .pendulum_gait import (
-    SIDES, Footprint, Phase, Segment, assemble, base_on_support, leg_layout, other, phase_samples, side_sign,
-    single_support_joints, sole_pose, standing_prints,
+    SIDES, FootLog, Footprint, WalkJoints, assemble, base_on_support, hip_distance, inner_angle, leg_layout,
+    next_print, other, phase_samples, print_frame, reach_warnings, require_hip_yaw, side_sign, single_support_joints, smoothstep,
+    sole_pose, standing_prints, step_phases, support_angles, turning_yaws,
 )
 from .registry import Planner
 
@@ -88,9 +98,10 @@ PARAMS: tuple[Param, ...] = (
     Param("transition", "Sole → toe", 0.7, 0.4, 0.9, 0.01, "",
           "fraction of the single support spent on the sole before the ankle locks (Fig. 26: 0.45 s)"),
     Param("transition_offset", "Transition point", 0.9, 0.3, 0.98, 0.01, "",
-          "hip ahead of the support ankle at the transition, as a fraction of the ankle–toe distance"),
+          "centre of mass ahead of the support ankle at the transition, as a fraction of the ankle–toe distance"),
     Param("momentum_ratio", "Momentum", 0.02, 0.0, 0.95, 0.01, "",
-          "angular momentum at the transition, as a fraction from the lower (Eq. 36) to the upper bound (Eqs. 39–40)"),
+          "least angular momentum at the transition, as a fraction from the lower (Eq. 36) to the upper bound "
+          "(Eqs. 39–40); the walk's own momentum (the one that repeats the step) is taken when it is larger"),
     Param("apex_energy", "E_m", 0.0, 0.0, 0.2, 0.005, "J", "energy left at the top of the toe pendulum (Eq. 34)"),
     Param("step_length_change", "New step length", 0.08, 0.02, 0.1, 0.002, "m",
           "step length taken from the middle of the toe phase of step change_step on (Fig. 26)"),
@@ -98,8 +109,16 @@ PARAMS: tuple[Param, ...] = (
           integer=True),
     Param("knee_bend", "Knee bend", 20.0, 5.0, 45.0, 1.0, "deg", "support-knee flexion in the sole phase and at touch-down"),
     shared("swing_height", default=0.012, max=0.04),
+    shared("turn", min=-5.0, max=5.0, help="heading change per step [deg] (coordinate transformation of the footsteps)"),
     shared("dt"),
 )
+
+LOCK_TIME = 0.03          # [s] the ankle comes to its lock over this time (Eq. 35's collision, spread)
+SOLE_END_INSET = 0.002    # [m] the sole phase's ZMP arrives this far behind the toe edge
+TOE_INSET = 0.0003        # [m] the toe phase's ZMP is held this far behind the toe edge (a real edge is a narrow patch)
+ZMP_TOLERANCE = 2e-4      # [m] passes end when the toe phases' multi-body ZMP is this close to the design
+MAX_PASSES = 5
+DS_TOLERANCE = 1e-5       # [rad, rad/s] the double support's lateral exit state (the next step joins it anyway)
 
 
 def momentum_bounds(M: float, g: float, z_g: float, d: float, h: float, theta_ti: float,
@@ -124,494 +143,479 @@ def collision_rate(L_s: float, L_t: float, theta_ti: float, theta_sf: float, rat
     return L_s / L_t * math.cos(theta_ti - theta_sf) * rate_sf
 
 
-def _com_relative(robot: Any, q: np.ndarray, base: np.ndarray, point: np.ndarray) -> np.ndarray:
-    return center_of_mass(robot, base, q) - point[None, :]
+def _samples(duration: float, dt: float, name: str) -> int:
+    k = int(round(duration / dt))
+    if k < 2:
+        raise ParamError(f"the {name} lasts {duration:.3f} s, less than two samples of dt={dt:g} s; "
+                         "lower dt or lengthen the step period")
+    return k
 
 
-def toe_mode(robot: Any, support: str, theta: np.ndarray, toe: float, eps: float = 1e-5) -> tuple[float, float, float]:
-    """The robot's toe pendulum at posture ``theta`` (5,): ``(ω_t² [1/s²], β_eq [rad], k = dθ_t/dβ)``.
+class _Setup:
+    """Everything a pass needs that does not change between passes."""
 
-    The support sole pitches by β about its toe edge with the ankle and knee
-    locked and the hip keeping the trunk upright (the swing leg rides along);
-    pinocchio gives the angular momentum about the toe per unit β̇ (a_t) and the
-    gravity moment ``b_t (β − β_eq)``, so that β̈ = ω_t² (β − β_eq), ω_t² = b_t / a_t.
-    ``k`` relates β to the toe→COM angle θ_t of Eq. 34.
-    """
-    model = robot.model
-    data = model.createData()
-    sole = leg_layout(robot, support).sole
-    toe_pt = sole + np.array([toe, 0.0, 0.0])
+    def __init__(self, robot: Any, params: dict[str, Any]):
+        self.robot = robot
+        self.dt = dt = float(params["dt"])
+        T = float(params["step_period"])
+        r = float(params["double_support_ratio"])
+        self.n = n = int(params["n_steps"])
+        k_ss = _samples((1.0 - r) * T, dt, "single support")
+        self.T_ss, self.T_d = k_ss * dt, _samples(r * T, dt, "double support") * dt
+        k_sole = min(max(int(round(float(params["transition"]) * k_ss)), 2), k_ss - 2)
+        self.T_sole, self.T_toe = k_sole * dt, (k_ss - k_sole) * dt
+        self.T_end = _samples(T, dt, "start and stop") * dt
+        self.lock = min(max(LOCK_TIME, 2 * dt), 0.5 * self.T_toe)
+        self.bend = math.radians(float(params["knee_bend"]))
+        self.S0, self.S_new = float(params["step_length"]), float(params["step_length_change"])
+        self.change_step = int(params["change_step"])
+        if self.change_step > n - 1:
+            raise ParamError(f"change_step={self.change_step} is beyond the walk's steps 1–{n - 1} (the last one closes "
+                             "the feet); lower it or raise n_steps")
+        self.turn = math.radians(float(params["turn"]))
+        require_hip_yaw(robot, self.turn)
+        self.swing_h = float(params["swing_height"])
+        self.legs = legs = {s: leg_layout(robot, s) for s in SIDES}
+        self.g = g = float(-robot.model.gravity.linear[2])
+        self.M = M = robot.mass
+        self.toe = toe = 0.5 * robot.sole_length
+        self.tread = abs(legs["left"].sole[1] - legs["right"].sole[1])
+        self.half_width = 0.5 * (self.tread + robot.sole_width)
+        lay = legs["left"]
+        c0 = float(inner_angle(lay, self.bend))
+        stance_pose = np.array([c0, c0 - self.bend, 0.0, -(c0 - self.bend), -c0])
+        lat = la.lateral_model(robot, "left", la.KAPPA_EQ31, theta=stance_pose)
+        self.a_lat, self.qm = lat.alpha, lat.q_m
+        self.com_h = lat.height + lay.ankle_height
+        self.psi_mid = lateral_apex(lat, lay.length, self.T_ss, self.T_d, math.sqrt(g / self.com_h))
+        self.apex = self.psi_mid - self.qm
+        # the transition posture: the swing leg reaching ahead (its foot near the landing print), the centre of
+        # mass a share of the way from the ankle to the toe
+        target = float(params["transition_offset"]) * toe
+        hip_x = target
+        for _ in range(6):
+            th1_sf, th2_sf = support_angles(lay, hip_x, self.bend)
+            ahead = np.array([th1_sf, th2_sf, 0.0, th2_sf, th1_sf])
+            q_a = single_support_joints(robot, "left", ahead[None, :])
+            b_a = base_on_support(robot, q_a, "left", np.eye(3)[None], lay.sole[None])
+            c_rel = center_of_mass(robot, b_a, q_a)[0] - (lay.sole + np.array([toe, 0.0, 0.0]))
+            miss = target - (float(c_rel[0]) + toe)
+            if abs(miss) < 1e-7:
+                break
+            hip_x += miss
+        self.psi_sf = th1_sf - float(inner_angle(lay, self.bend))
+        self.pv = pp.pivot_model(robot, "left", ahead, self.psi_sf, toe)
+        self.pv_start = pp.pivot_model(robot, "left", stance_pose, 0.0, toe, parallel=True)
+        z_g = float(c_rel[2])
+        self.bounds = b = momentum_bounds(M, g, z_g, toe, lay.ankle_height, math.atan2(float(c_rel[0]), z_g),
+                                          float(params["apex_energy"]))
+        self.least_rate = b["rate_low"] + float(params["momentum_ratio"]) * (b["rate_high"] - b["rate_low"])
+        self._rates: dict[float, float] = {}
+        self.rate_sf = self.rate_for(self.S0)
+        self.rate_ti = collision_rate(b["L_s"], b["L_t"], b["theta_ti"], b["theta_sf"], self.rate_sf)
+        self.omega = math.sqrt(self.pv.omega_sole2)
+        self.D = float(hip_distance(lay, self.bend))
+        self.phases = step_phases(n, self.T_end, self.T_ss, self.T_d, self.T_end)
+        self.t, self.idx, self.boundary = phase_samples(self.phases, dt)
+        self.first = "left"
+        self.sides = [self.first if k % 2 == 0 else other(self.first) for k in range(n)]
+        self._starts: dict[tuple[bool, bool], tuple[float, float]] = {}
+        self._start, self._stops, self._toe, self._first_zmp = None, {}, {}, None
 
-    def config(beta: float) -> np.ndarray:
-        th = np.array(theta, dtype=float)[None, :].copy()
-        th[0, 0] += beta
-        th[0, 1] += beta
-        q = single_support_joints(robot, support, th, support_pitch=np.array([beta]))
-        R, p = sole_pose(np.array([sole[0]]), np.array([sole[1]]), np.array([0.0]), np.array([beta]), toe)
-        p[:, 2] = sole[2]
-        b = base_on_support(robot, q, support, R, p)
-        return base_to_pinocchio(b, q)[0]
+    def rate_for(self, stride: float) -> float:
+        """θ̇_sf [rad/s] for steps of ``stride`` [m]: the walk's own momentum at the transition, the one with which
+        the step repeats (:func:`planners.pivot_pendulum.periodic_transition_rate`), checked against Eqs. 36–40."""
+        if stride not in self._rates:
+            rate, _ = pp.periodic_transition_rate(self.pv, stride, self.T_sole, self.T_toe, self.T_d,
+                                                  self.g / self.com_h, 0.0, self.toe - SOLE_END_INSET, TOE_INSET)
+            b, H = self.bounds, self.M * self.bounds["L_s"] ** 2
+            if rate < self.least_rate:
+                raise InfeasiblePlanError(
+                    f"steps of {stride * 1000:.0f} mm every {self.T_ss + self.T_d:.2f} s reach the sole→toe transition "
+                    f"with {H * rate:.4f} kg m²/s, below the least momentum {H * self.least_rate:.4f} (Eq. 36 with "
+                    "apex_energy, plus momentum_ratio): lengthen the step, shorten the period, raise transition_offset "
+                    "or lower momentum_ratio / apex_energy")
+            if rate > b["rate_high"]:
+                raise InfeasiblePlanError(
+                    f"steps of {stride * 1000:.0f} mm every {self.T_ss + self.T_d:.2f} s reach the transition with "
+                    f"{H * rate:.3f} kg m²/s, above the bound of {b['upper']} ({H * b['rate_high']:.3f}): the robot would "
+                    "leave the floor; shorten the step or lengthen the period")
+            self._rates[stride] = rate
+        return self._rates[stride]
 
-    q0 = config(0.0)
-    v = pin.difference(model, config(-eps), config(eps)) / (2 * eps)
-    pin.computeCentroidalMomentum(model, data, q0, v)
-    c = np.array(data.com[0])
-    a_t = float(data.hg.angular[1] + np.cross(c - toe_pt, data.hg.linear)[1])
-    cx = lambda b: float(pin.centerOfMass(model, data, config(b))[0] - toe_pt[0])  # noqa: E731
-    cz = lambda b: float(pin.centerOfMass(model, data, config(b))[2] - toe_pt[2])  # noqa: E731
-    dcx = (cx(eps) - cx(-eps)) / (2 * eps)
-    b_t = robot.mass * float(-model.gravity.linear[2]) * dcx
-    beta_eq = -cx(0.0) / dcx
-    ang = lambda b: math.atan2(cx(b), cz(b))  # noqa: E731
-    k = (ang(eps) - ang(-eps)) / (2 * eps)
-    return b_t / a_t, beta_eq, k
+    def sole_plan(self, last: bool, first: bool = False,
+                  rate: float | None = None) -> tuple[float, tuple[float, float], float, float]:
+        """(duration, end state (ψ, ψ̇), ZMP at the start and at the end of the design profile) of a sole phase
+        ending at the transition rate ``rate``.
 
+        The first one starts with the ZMP behind the ankle (it accelerates from
+        standing; :meth:`first_zmp`), a steady one at the sole centre; the last one stops.
+        """
+        if last:
+            u_rest = float(self.pv.u(0.0))
+            return self.T_ss, (0.0, 0.0), 0.5 * self.toe, u_rest
+        rate = self.rate_sf if rate is None else rate
+        return self.T_sole, (self.psi_sf, rate), self.first_zmp() if first else 0.0, self.toe - SOLE_END_INSET
 
-LOCK_TIME = 0.03      # [s] the ankle comes to its lock over this time (the collision of Eq. 35, spread)
-SOLE_END_INSET = 0.002  # [m] the sole phase's ZMP arrives this far behind the toe edge
-TOE_INSET = 0.0002  # [m] the toe phase's ZMP this far behind the toe edge
+    def sole_start(self, last: bool, first: bool = False, rate: float | None = None) -> tuple[float, float]:
+        """(u, u̇) a sole phase should start from to follow its design profile exactly (:func:`lipm_start`)."""
+        key = (last, first, rate)
+        if key not in self._starts:
+            T, end, z0, z1 = self.sole_plan(last, first, rate)
+            pv = self.pv
+            self._starts[key] = pp.lipm_start(pv.omega_sole2, T, (float(pv.u(end[0])), pv.x_psi * end[1]), z0, z1)
+        return self._starts[key]
 
+    def first_zmp(self) -> float:
+        """Where the first sole phase's ZMP starts [m ahead of the sole centre]: half-way to the heel, or further
+        back when the accelerating double support before it would otherwise need its ZMP beyond the feet."""
+        if self._first_zmp is None:
+            pv = self.pv_start
+            u_rest = float(pv.u(0.0))
+            tau = np.linspace(0.0, self.T_end, 41)
+            best = None
+            for share in (0.5, 0.65, 0.8, 0.35, 0.2):
+                self._first_zmp = -share * self.toe
+                self._starts.pop((self.n == 1, True, None), None)
+                u_a, v_a = self.sole_start(self.n == 1, first=True)
+                psi_a, dpsi_a = float(self.pv.psi(u_a)), v_a / self.pv.x_psi
+                _, _, z = pp.lipm_two_point(pv.omega_sole2, self.T_end, (u_rest, 0.0),
+                                            (float(pv.u(psi_a)), pv.x_psi * dpsi_a), u_rest, pp.rest_profile(self.T_end), tau)
+                peak = float(np.abs(z).max())
+                if best is None or peak < best[1]:
+                    best = (self._first_zmp, peak)
+                if peak < 0.8 * self.toe:
+                    break
+            self._first_zmp = best[0]
+            self._starts.pop((self.n == 1, True, None), None)
+            if best[1] > 1.5 * self.toe:
+                raise InfeasiblePlanError(
+                    f"starting from standing, the first step would need the ZMP {best[1] * 1000:.0f} mm from the sole "
+                    f"centres, beyond the feet ({self.toe * 1000:.0f} mm); shorten the step or lengthen the period")
+        return self._first_zmp
 
-def _inner(layout, kappa):
-    """Angle [rad] between the shank and the ankle→hip line of a leg with the knee flexed by ``kappa``."""
-    return np.arctan2(layout.thigh * np.sin(kappa), layout.shank + layout.thigh * np.cos(kappa))
+    def toe_motion(self, tl: np.ndarray, rate: float) -> dict[str, np.ndarray]:
+        """The model's toe phase (:func:`planners.pivot_pendulum.toe_phase`) at times ``tl`` after the transition —
+        the same for every step of the same stride."""
+        key = (tl.tobytes(), rate)
+        if key not in self._toe:
+            self._toe[key] = pp.toe_phase(self.pv, rate, self.lock, tl, TOE_INSET)
+        return self._toe[key]
 
+    def start_segment(self) -> Any:
+        """Phase I from standing, feet side by side: the legs lean forward to give the first sole phase its start."""
+        if self._start is None:
+            first = self.sides[0]
+            u_a, v_a = self.sole_start(self.n == 1, first=True)
+            psi_a, dpsi_a = float(self.pv.psi(u_a)), v_a / self.pv.x_psi
+            pv = self.pv_start                         # both legs lean together
+            tau0 = self.t[self.idx[0]]
+            u_rest = float(pv.u(0.0))
+            u_s, _, _ = pp.lipm_two_point(pv.omega_sole2, self.T_end, (u_rest, 0.0),
+                                          (float(pv.u(psi_a)), pv.x_psi * dpsi_a), u_rest, pp.rest_profile(self.T_end), tau0)
+            self._start = side_by_side(self.robot, standing_prints(self.robot)[first], first, tau0, self.T_end, (0.0, 0.0),
+                                       (self.apex, self.bend), lean=pv.psi(u_s))
+        return self._start
 
-def pivot_model(robot: Any, support: str, theta: np.ndarray, toe: float, eps: float = 1e-5) -> dict[str, float]:
-    """The robot about floor points at posture ``theta`` (5,): angular momenta per unit rate and COM levers."""
-    model = robot.model
-    data = model.createData()
-    sole = leg_layout(robot, support).sole
-    S, Tp = sole.copy(), sole + np.array([toe, 0.0, 0.0])
-
-    def config(dpsi: float, beta: float) -> np.ndarray:
-        th = np.array(theta, dtype=float)[None, :].copy()
-        th[0, 0] += dpsi + beta
-        th[0, 1] += dpsi + beta
-        q = single_support_joints(robot, support, th, support_pitch=np.array([beta]))
-        R, p = sole_pose(np.array([sole[0]]), np.array([sole[1]]), np.array([0.0]), np.array([beta]), toe)
-        p[:, 2] = sole[2]
-        return base_to_pinocchio(base_on_support(robot, q, support, R, p), q)[0]
-
-    q0 = config(0.0, 0.0)
-
-    def H(v, P):
-        pin.computeCentroidalMomentum(model, data, q0, v)
-        c = np.array(data.com[0])
-        return float(data.hg.angular[1] + np.cross(c - P, data.hg.linear)[1])
-
-    v_psi = pin.difference(model, config(-eps, 0.0), config(eps, 0.0)) / (2 * eps)
-    v_beta = pin.difference(model, config(0.0, -eps), config(0.0, eps)) / (2 * eps)
-    cx = lambda a, b: float(pin.centerOfMass(model, data, config(a, b))[0])  # noqa: E731
-    return {"a_sole": H(v_psi, S), "a_lock": H(v_psi, Tp), "a_toe": H(v_beta, Tp),
-            "x_psi": (cx(eps, 0.0) - cx(-eps, 0.0)) / (2 * eps), "x_beta": (cx(0.0, eps) - cx(0.0, -eps)) / (2 * eps),
-            "u0": cx(0.0, 0.0) - S[0], "mass": robot.mass, "g": float(-model.gravity.linear[2])}
-
-
-def _sagittal_single(pv, layout, s0, toe_phase, T_s, T_toe, psi_sf, rate_sf, bend, toe, tt, M, g, lock, d_tau=None, d_val=None):
-    th1_0, th2_0, w1_0, w2_0 = s0
-    kap0, dkap0 = th1_0 - th2_0, w1_0 - w2_0
-    inner0 = float(_inner(layout, kap0))
-    eps = 1e-6
-    dinner = float((_inner(layout, kap0 + eps) - _inner(layout, kap0 - eps)) / (2 * eps))
-    psi0, dpsi0 = th1_0 - inner0, w1_0 - dinner * dkap0
-    w2s = M * g * pv["x_psi"] / pv["a_sole"]
-    X = pv["x_psi"]
-    u_of = lambda psi: pv["u0"] + X * (psi - psi_sf)  # noqa: E731
-    sole = tt < T_s - 1e-9 if toe_phase else np.ones(tt.size, dtype=bool)
-    th1 = np.zeros(tt.size); th2 = np.zeros(tt.size); pitch = np.zeros(tt.size); H = np.zeros(tt.size)
-    if toe_phase:
-        end = (pv["u0"], X * rate_sf)
-        z_end = toe - SOLE_END_INSET
-    else:
-        end = (u_of(0.0), 0.0)
-        z_end = end[0]
-    ts = tt[sole]
-    dist = None if d_tau is None else (d_tau, d_val)
-    u, du, _, zp = sole_bvp(w2s, T_s, (u_of(psi0), X * dpsi0), end, z_end, ts, dist)
-    target = np.zeros(tt.size)
-    target[sole] = zp
-    kap = cubic(kap0, dkap0, bend, 0.0, T_s, ts)[0].ravel()
-    psi = psi_sf + (u - pv["u0"]) / X
-    th1[sole] = psi + _inner(layout, kap)
-    th2[sole] = th1[sole] - kap
-    H[sole] = pv["a_sole"] * du / X
-    if toe_phase:
-        tl = tt[~sole] - T_s
-        inb = tl < lock
-        psi_a = np.where(inb, psi_sf + rate_sf * (tl - tl ** 2 / (2 * lock)), psi_sf + rate_sf * lock / 2)
-        a_t = pv["a_toe"]
-        w2t = M * g * pv["x_beta"] / a_t
-        g0 = pv["u0"] - toe
-        f = np.array([M * g * g0 + pv["a_lock"] * rate_sf / lock, M * g * X * rate_sf, -M * g * X * rate_sf / (2 * lock)]) / a_t
-        b1, v1, _ = poly_pendulum(w2t, 0.0, 0.0, f, np.minimum(tl, lock))
-        F = M * g * (g0 + X * rate_sf * lock / 2) / a_t
-        b2, v2, _ = poly_pendulum(w2t, float(b1[-1]) if False else 0.0, 0.0, [F], np.maximum(tl - lock, 0.0))
-        # continuity at the end of the blend
-        bl, vl, _ = poly_pendulum(w2t, 0.0, 0.0, f, np.array([lock]))
-        b2, v2, _ = poly_pendulum(w2t, float(bl[0]), float(vl[0]), [F], np.maximum(tl - lock, 0.0))
-        beta = np.where(inb, b1, b2)
-        rate = np.where(inb, v1, v2)
-        gain = M * g / a_t
-        if d_tau is None:
-            dd = np.zeros(2)
-            dt_, dv_ = np.array([0.0, 1.0]), dd
-        else:
-            dt_, dv_ = d_tau - T_s, d_val
-        bi, vi = forced_response(w2t, gain, dt_, dv_ + TOE_INSET, tl)
-        beta, rate = beta + bi, rate + vi
-        target[~sole] = toe - TOE_INSET
-        th1[~sole] = psi_a + beta + float(_inner(layout, bend))
-        th2[~sole] = th1[~sole] - bend
-        pitch[~sole] = beta
-        H[~sole] = a_t * rate
-    return th1, th2, pitch, H, target
-
-
-def poly_pendulum(w2: float, x0: float, v0: float, poly: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """x, ẋ, ẍ of ``ẍ = ω² x + f(t)``, ``f = Σ poly[k] tᵏ``, from ``(x0, v0)`` at t = 0 (ω² > 0)."""
-    P = np.polynomial.Polynomial(np.asarray(poly, dtype=float))
-    part = P * 0.0
-    term, scale = P, 1.0 / w2
-    while term.degree() > 0 or abs(term.coef[0]) > 0:
-        part = part - term * scale
-        term, scale = term.deriv(2), scale / w2
-        if term.degree() == 0 and abs(term.coef[0]) == 0:
-            break
-    w = math.sqrt(w2)
-    t = np.asarray(t, dtype=float)
-    c = x0 - part(0.0)
-    d = (v0 - part.deriv(1)(0.0)) / w
-    ch, sh = np.cosh(w * t), np.sinh(w * t)
-    x = part(t) + c * ch + d * sh
-    v = part.deriv(1)(t) + w * (c * sh + d * ch)
-    a = part.deriv(2)(t) + w2 * (c * ch + d * sh)
-    return x, v, a
-
-
-def forced_response(w2: float, gain: float, t_d: np.ndarray, d: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """x, ẋ of ``ẍ = ω² x + gain · d(t)`` from rest at t = 0, ``d`` sampled at ``t_d`` (linear in between)."""
-    w = math.sqrt(w2)
-    t = np.asarray(t, dtype=float)
-    top = max(float(t.max()), 1e-9)
-    s = np.linspace(0.0, top, 8 * max(len(t_d), 8) + 1)
-    ds = np.interp(s, t_d, d)
-    fc, fs = np.cosh(w * s) * ds, np.sinh(w * s) * ds
-    h = s[1] - s[0]
-    Ic = np.concatenate([[0.0], np.cumsum(0.5 * h * (fc[1:] + fc[:-1]))])
-    Is = np.concatenate([[0.0], np.cumsum(0.5 * h * (fs[1:] + fs[:-1]))])
-    ic, is_ = np.interp(t, s, Ic), np.interp(t, s, Is)
-    ch, sh = np.cosh(w * t), np.sinh(w * t)
-    return gain / w * (sh * ic - ch * is_), gain * (ch * ic - sh * is_)
-
-
-def sole_bvp(w2: float, T: float, start: tuple[float, float], end: tuple[float, float], z_end: float,
-             t: np.ndarray, dist: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The sole phase as ``ü = ω² (u − z)`` from ``start`` = (u, u̇) to ``end`` in ``T``, ZMP ``z(s) = z_end + c2 s² + c3 s³``
-    with s = 1 − t/T (the ZMP arrives at ``z_end`` at rest); returns u, u̇, ü, z at ``t``."""
-    w = math.sqrt(w2)
-    def basis(k):
-        # z = s^k and its particular solution u = z + z''/ω², as polynomials in t
-        s = np.polynomial.Polynomial([1.0, -1.0 / T])
-        z = s ** k
-        return z, z + z.deriv(2) / w2
-    b2, b3 = basis(2), basis(3)
-    ch, sh = math.cosh(w * T), math.sinh(w * T)
-    A = np.array([[b2[1](0.0), b3[1](0.0), 1.0, 0.0],
-                  [b2[1].deriv(1)(0.0), b3[1].deriv(1)(0.0), 0.0, w],
-                  [b2[1](T), b3[1](T), ch, sh],
-                  [b2[1].deriv(1)(T), b3[1].deriv(1)(T), w * sh, w * ch]])
-    t = np.asarray(t, dtype=float)
-    if dist is None:
-        ud = dud = np.zeros(t.size)
-        udT, dudT = 0.0, 0.0
-    else:
-        ud, dud = forced_response(w2, w2, dist[0], dist[1], t)
-        e1, e2 = forced_response(w2, w2, dist[0], dist[1], np.array([T]))
-        udT, dudT = float(e1[0]), float(e2[0])
-    rhs = np.array([start[0] - z_end, start[1], end[0] - z_end - udT, end[1] - dudT])
-    c2, c3, C, D = np.linalg.solve(A, rhs)
-    zp = z_end + c2 * b2[0] + c3 * b3[0]
-    up = z_end + c2 * b2[1] + c3 * b3[1]
-    ech, esh = np.cosh(w * t), np.sinh(w * t)
-    u = up(t) + C * ech + D * esh + ud
-    du = up.deriv(1)(t) + w * (C * esh + D * ech) + dud
-    ddu = w2 * (u - zp(t) + (0.0 if dist is None else np.interp(t, dist[0], dist[1])))
-    return u, du, ddu, zp(t)
+    def stop_segment(self, last_print: Footprint) -> Any:
+        """The final double support, feet side by side, back to standing."""
+        key = (last_print.x, last_print.y, last_print.yaw)
+        if key not in self._stops:
+            self._stops[key] = side_by_side(self.robot, last_print, self.sides[-1], self.t[self.idx[-1]] - self.phases[-1].t0,
+                                            self.T_end, (self.apex, self.bend), (0.0, 0.0))
+        return self._stops[key]
 
 
 def run(robot: Any, params: dict[str, Any], ctx: PlanContext) -> Motion:
     """Plan the walk (module docstring)."""
-    from robots.zmp import multibody_zmp
-    dist = None
-    hist = []
-    for it in range(int(PASSES)):
-        motion, targets = _plan_once(robot, params, ctx, dist)
-        z = multibody_zmp(robot, motion.base, motion.q, motion.dt)
-        if dist is None:
-            dist = np.zeros(motion.n)
-        worst = 0.0
-        for ii, tg, c0, f in targets:
-            s = (z[ii] - c0) @ f
-            dist[ii] += s - tg
-            worst = max(worst, float(np.abs(s - tg).max()))
-        hist.append(worst)
-    motion.history = hist
-    return motion
-
-
-PASSES = 4
-
-
-def _plan_once(robot: Any, params: dict[str, Any], ctx: PlanContext, dist) -> Motion:
-    dt = float(params["dt"])
-    T = float(params["step_period"])
-    r = float(params["double_support_ratio"])
-    n = int(params["n_steps"])
-    T_ss, T_d = (1.0 - r) * T, r * T
-    T_sole = float(params["transition"]) * T_ss
-    T_toe = T_ss - T_sole
-    bend = math.radians(float(params["knee_bend"]))
-    S0 = float(params["step_length"])
-    change_step = int(params["change_step"])
-    S_new = float(params["step_length_change"])
-    if change_step > n - 1:
-        raise ParamError(f"change_step={change_step} is beyond the walk's steps 1–{n - 1} (the last one closes the feet); "
-                         "lower it or raise n_steps")
-    legs = {s: leg_layout(robot, s) for s in SIDES}
-    g = float(-robot.model.gravity.linear[2])
-    M = robot.mass
-    toe = 0.5 * robot.sole_length
-    h_ankle = legs["left"].ankle_height
-    tread = abs(legs["left"].sole[1] - legs["right"].sole[1])
-    crouch = [float(v) for v in crouch_angles(legs["left"], bend)]
-    stance_pose = np.array([crouch[0], crouch[1], 0.0, -crouch[1], -crouch[0]])
-    lat = la.lateral_model(robot, "left", la.KAPPA_EQ31, theta=stance_pose)
-    a_lat, qm = lat.alpha, lat.q_m
-    com_h = lat.height + h_ankle
-    psi_mid = lateral_apex(lat, legs["left"].length, T_ss, T_d, math.sqrt(g / com_h))
-    apex = psi_mid - qm
-    swing_h = float(params["swing_height"])
+    su = _Setup(robot, params)
     ctx.check()
+    sole_d = np.zeros(su.t.size)            # the sole phases' disturbance [m] (multi-body ZMP − model's)
+    toe_c = np.zeros(su.t.size + 1)         # the toe phases' correction of the sole pitch β [rad]
+    history: list[float] = []
+    warm: dict[int, Any] = {}
+    converged = False
+    for _ in range(MAX_PASSES):
+        walk = _plan_pass(su, sole_d, toe_c, warm, ctx)
+        base = np.concatenate([s.base for s in walk["segments"]])
+        q = np.concatenate([s.q for s in walk["segments"]])
+        z = multibody_zmp(robot, base, q, su.dt)
+        worst, edge = 0.0, 0.0
+        for ii, target, centre, fwd in walk["targets"]:
+            err = (z[ii] - centre) @ fwd - target
+            sole_d[ii] += err
+            worst = max(worst, float(np.abs(err).max()))
+        for jj, target, centre, fwd in walk["toe_targets"]:
+            err = (z[jj[:-1]] - centre) @ fwd - target
+            err[0] = max(err[0], 0.0)           # the lock's first sample, its foot still flat: inside will do
+            toe_c[jj] += _toe_step(su, err)
+            worst = max(worst, float(np.abs(err).max()))
+            edge = max(edge, float(np.abs(err).max()))
+        history.append(worst)
+        warm = walk["warm"]
+        if edge < ZMP_TOLERANCE:
+            converged = True
+            break
+        ctx.check()
+    return _finish(su, walk, history, converged)
 
-    # the transition state: the centre of mass a fixed share of the way to the toe, rate between the bounds
-    hip_x_sf = float(params["transition_offset"]) * toe
-    th1_sf, th2_sf = support_angles(legs["left"], hip_x_sf, bend)
-    probe = np.array([[th1_sf, th2_sf, 0.0, -th2_sf, -th1_sf]])
-    q_probe = single_support_joints(robot, "left", probe)
-    sole_l = legs["left"].sole
-    b_probe = base_on_support(robot, q_probe, "left", np.eye(3)[None], sole_l[None])
-    c_rel = _com_relative(robot, q_probe, b_probe, sole_l + np.array([toe, 0.0, 0.0]))[0]
-    z_g = float(c_rel[2])
-    theta_ti = math.atan2(float(c_rel[0]), z_g)
-    bounds = momentum_bounds(M, g, z_g, toe, h_ankle, theta_ti, float(params["apex_energy"]))
-    lam = float(params["momentum_ratio"])
-    rate_sf = bounds["rate_low"] + lam * (bounds["rate_high"] - bounds["rate_low"])
-    rate_ti = collision_rate(bounds["L_s"], bounds["L_t"], bounds["theta_ti"], bounds["theta_sf"], rate_sf)
-    ahead = np.array([th1_sf, th2_sf, 0.0, th2_sf, th1_sf])      # the swing leg reaching ahead, as in the toe phase
-    w2_t, beta_eq, k_t = toe_mode(robot, "left", ahead, toe)
-    pv = pivot_model(robot, "left", ahead, toe)
-    psi_sf = th1_sf - _inner(legs["left"], bend)
-    lock = min(LOCK_TIME, 0.5 * T_toe)
-    w_t = math.sqrt(w2_t)
-    beta_rate0 = rate_ti / k_t                      # Eq. 35's rate, as the sole's pitch rate
-    L_hip = math.hypot(hip_x_sf, legs["left"].shank * math.cos(th1_sf) + legs["left"].thigh * math.cos(th2_sf))
-    v_sf = rate_sf * L_hip * math.cos(th1_sf)                  # forward speed of the hip at the transition
 
-    first = "left"
-    sides = [first if k % 2 == 0 else other(first) for k in range(n)]
-    phases = [Phase("double", 0.0, T, 0)]
-    t0 = T
-    for k in range(n):
-        phases.append(Phase("single", t0, T_ss, k + 1))
-        t0 += T_ss
-        if k < n - 1:
-            phases.append(Phase("double", t0, T_d, k + 1))
-            t0 += T_d
-    phases.append(Phase("double", t0, T, n + 1))
-    t, idx, boundary = phase_samples(phases, dt)
-
-    prints = standing_prints(robot)
+def _plan_pass(su: _Setup, sole_d: np.ndarray, toe_c: np.ndarray, warm: dict[int, Any], ctx: PlanContext) -> dict[str, Any]:
+    """One plan of the whole walk: the sole phases compensate the disturbance ``sole_d`` (N,) [m] along the
+    support foot, the toe phases add ``toe_c`` (N + 1,) [rad] to the sole pitch."""
+    robot, dt, n, legs = su.robot, su.dt, su.n, su.legs
+    t, idx, phases = su.t, su.idx, su.phases
+    joints = WalkJoints(robot)
+    log = FootLog(robot)
     pitch_of = {s: 0.0 for s in SIDES}
-    on_time = {s: 0.0 for s in SIDES}
-    footsteps: list[Footstep] = []
-    segments: list[Segment] = []
-    steps_info: list[dict[str, Any]] = []
-    ds_info: list[dict[str, Any]] = []
-    warnings: list[str] = []
-    transitions: list[tuple[int, str, np.ndarray]] = []
-    targets = []
-    state = None
-    S = S0
+    targets, toe_targets, steps_info, ds_info, warnings, transitions, new_warm = [], [], [], [], [], [], {}
+    toe_parts = []
+    state = None        # (θ1, θ2, θ̇1, θ̇2, φ1, φ̇1) of the support leg as a single support starts
+    S = su.S0
     pi = 1
     for k in range(n):
         ctx.check()
-        sup, sw = sides[k], other(sides[k])
-        ph = phases[pi]
-        tau = t[idx[pi]] - ph.t0
-        tt = np.concatenate([tau, [T_ss - 1e-4, T_ss]])
-        pr = prints[sup]
-        c, s_ = math.cos(pr.yaw), math.sin(pr.yaw)
-        fwd, lft = np.array([c, s_, 0.0]), np.array([-s_, c, 0.0])
+        sup, sw = su.sides[k], other(su.sides[k])
         last = k == n - 1
-        toe_phase = not last
-        s0 = (crouch[0], crouch[1], 0.0, 0.0) if state is None else state[:4]
-        sole_t = tt < T_sole - 1e-9 if toe_phase else np.ones(tt.size, dtype=bool)
-        if dist is None:
-            dtau = dval = None
-        else:
-            dtau, dval = tau[1:], dist[idx[pi][1:]]
-        th1, th2, pitch, H_model, tgt = _sagittal_single(pv, legs["left"], s0, toe_phase, T_sole if toe_phase else T_ss,
-                                                    T_toe, psi_sf, rate_sf, bend, toe, tt, M, g, lock, dtau, dval)
-        targets.append((idx[pi][1:], tgt[1:tau.size], np.array([pr.x, pr.y]), fwd[:2].copy()))
-        # lateral: as strategy III (the robot's pendulum, Eq. 25 orbit; start and end at the mid-step lean)
-        phib = [float(v[0]) for v in _cosh(psi_mid, qm, a_lat, T_ss, np.array([0.0]))]
-        phie = [float(v[0]) for v in _cosh(psi_mid, qm, a_lat, T_ss, np.array([T_ss]))]
-        start_lat = (apex, 0.0, 0.0) if state is None else (state[4], state[5], phib[2])
-        end_lat = (apex, 0.0, 0.0) if last else tuple(phie)
-        if state is None or last:
-            phi1 = quintic(start_lat, end_lat, T_ss, tt)[0].ravel()
-        else:
-            phi1 = _cosh(psi_mid, qm, a_lat, T_ss, tt)[0]
-            corr = quintic((start_lat[0] - phib[0], start_lat[1] - phib[1], 0.0), (0.0, 0.0, 0.0), T_ss / 2,
-                           np.minimum(tt, T_ss / 2))[0].ravel()
-            phi1 = phi1 + corr
-        theta = np.zeros((tt.size, 5))
-        theta[:, 0], theta[:, 1] = th1, th2
-        rho = side_sign(sup) * phi1
-        q = single_support_joints(robot, sup, theta, roll_support=rho, roll_swing=rho, support_pitch=pitch)
-        R_s, p_s = sole_pose(np.full(tt.size, pr.x), np.full(tt.size, pr.y), np.full(tt.size, pr.yaw), pitch, toe)
-        base = base_on_support(robot, q, sup, R_s, p_s)
-        # swing foot: from its (possibly pitched) sole to the landing print; re-aimed when the step changes
-        src = prints[sw]
-        R0, P0 = sole_pose(np.array([src.x]), np.array([src.y]), np.array([src.yaw]), np.array([pitch_of[sw]]), toe)
-        S_step = 0.0 if last else S
+        ph = phases[pi]
+        ii = idx[pi]
+        tau = t[ii] - ph.t0
+        tt = np.concatenate([tau, [su.T_ss - 1e-4, su.T_ss]])
+        pr = log.prints[sup]
+        fwd, _ = print_frame(pr)
+        # the landing print: Kurazume's coordinate transformation of the footsteps (no turn on the closing step)
+        land = next_print(pr, 0.0 if last else S, su.tread, 0.0 if last else su.turn)
         changed_at = None
-        if not last and change_step == k + 1:
-            changed_at = T_sole + 0.5 * T_toe
-        land = np.array([pr.x, pr.y]) + S_step * fwd[:2] - side_sign(sup) * tread * lft[:2]
-        path = _swing(P0[0], np.array([land[0], land[1], 0.0]), swing_h, T_ss, tt)
+        if not last and su.change_step == k + 1:
+            changed_at = su.T_sole + 0.5 * su.T_toe
+            land_new = next_print(pr, su.S_new, su.tread, su.turn)
+        # sagittal: the sole phase (and the toe phase) of the support leg, its momentum the walk's own for its stride
+        rate = None if last else su.rate_for(S)
+        if state is None:
+            u_a, v_a = su.sole_start(last, first=True, rate=rate)
+            start = (float(su.pv.psi(u_a)), v_a / su.pv.x_psi, su.bend, 0.0)
+        else:
+            start = _line_state(legs[sup], state)
+        toe_i = np.append(ii, ii[-1] + 1)            # the toe phase's correction up to the touch-down sample
+        sag = _sagittal(su, start, last, tt, (tau[1:], sole_d[ii[1:]]), (np.append(tau, su.T_ss), toe_c[toe_i]), rate)
+        if np.abs(sag["zmp"]).max() > 1.5 * su.toe:
+            raise InfeasiblePlanError(f"step {k + 1}: its sole phase would need the ZMP {np.abs(sag['zmp']).max() * 1000:.0f} mm "
+                                      f"from the sole centre, far beyond the sole ({su.toe * 1000:.0f} mm); shorten the "
+                                      "step or lengthen the period")
+        theta = np.zeros((tt.size, 5))
+        theta[:, 0], theta[:, 1] = sag["th1"], sag["th2"]
+        pitch = sag["pitch"]
+        src = log.prints[sw]
+        final = land_new if changed_at else land
+        yaw_sw, yaw_pel = turning_yaws(pr.yaw, src.yaw, final.yaw, tt / su.T_ss)
+        R_s, p_s = sole_pose(np.full(tt.size, pr.x), np.full(tt.size, pr.y), np.full(tt.size, pr.yaw), pitch, su.toe)
+
+        def joints_of(phi1: np.ndarray) -> np.ndarray:
+            rho = side_sign(sup) * phi1
+            return single_support_joints(robot, sup, theta, roll_support=rho, roll_swing=rho, support_pitch=pitch,
+                                         pelvis_yaw=yaw_pel, support_yaw=pr.yaw, swing_yaw=yaw_sw)
+
+        # lateral: the robot's pendulum (Eq. 25's law), joined to the state the double support left
+        start_lat = None if state is None else state[4:6]
+        phi1, q, entry = turned_single_support(
+            robot, pr, 0.5 * (pr.yaw + final.yaw), su.D,
+            lambda shift: single_support_roll(su.psi_mid, su.qm, su.a_lat, su.T_ss, tt, start_lat, last, shift)[0],
+            joints_of, (R_s, p_s))
+        # swing foot: from its (possibly pitched) sole to the landing print; re-aimed when the step changes
+        _, P0 = sole_pose(np.array([src.x]), np.array([src.y]), np.array([src.yaw]), np.array([pitch_of[sw]]), su.toe)
+        path = _swing(P0[0], np.array([land.x, land.y, 0.0]), su.swing_h, su.T_ss, tt)
         if changed_at is not None:
-            land_new = np.array([pr.x, pr.y]) + S_new * fwd[:2] - side_sign(sup) * tread * lft[:2]
-            path = _re_aim(path, tt, changed_at, T_ss, np.array([land_new[0], land_new[1], 0.0]))
-            land, S = land_new, S_new
-        s_pitch = np.clip(tt / (0.5 * T_ss), 0.0, 1.0)
-        w_pitch = pitch_of[sw] * (1.0 - s_pitch * s_pitch * (3.0 - 2.0 * s_pitch))
-        R_w, _ = sole_pose(np.full(tt.size, src.x), np.full(tt.size, src.y), np.full(tt.size, pr.yaw), w_pitch, 0.0)
-        ik = leg_ik(robot, sw, base, path, R_w)
-        q[:, list(legs[sw].columns.values())] = _reorder(ik.q, legs[sw], robot)
-        if float(ik.shortfall.max()) > 5e-4:
-            raise InfeasiblePlanError(f"step {k + 1}: the swing foot is {ik.shortfall.max() * 1000:.1f} mm out of reach; "
-                                      "shorten the step, raise knee_bend or lower swing_height")
-        if float(ik.shortfall.max()) > 1e-5:
-            warnings.append(f"step {k + 1}: the swing leg is stretched, its foot {ik.shortfall.max() * 1000:.2f} mm "
-                            "short of its path")
-        base = base_on_support(robot, q, sup, R_s, p_s)
-        zref = np.tile([pr.x, pr.y], (tau.size, 1))
-        toe_pt = np.array([pr.x, pr.y]) + toe * fwd[:2]
-        zref[~sole_t[:-2]] = toe_pt
-        series = {"phi1_deg": np.degrees(phi1[:-2]), "theta1_deg": np.degrees(th1[:-2]),
-                  "toe_phase": (~sole_t[:-2]).astype(float), "angular_momentum": H_model[:-2]}
-        if toe_phase:
-            series.update(angular_momentum_low=np.full(tau.size, bounds["H_low"]),
-                          angular_momentum_high=np.full(tau.size, bounds["H_high"]))
-            transitions.append((int(round((ph.t0 + T_sole) / dt)), sup, np.array([pr.x, pr.y, 0.0])))
-        segments.append(Segment(sup, base[:-2], q[:-2], zref, series))
-        steps_info.append({"step": k + 1, "support": sup, "step_length_m": float((land - np.array([pr.x, pr.y])) @ fwd[:2]),
+            path = _re_aim(path, tt, changed_at, su.T_ss, np.array([land_new.x, land_new.y, 0.0]))
+            land, S = land_new, su.S_new
+        w_pitch = pitch_of[sw] * (1.0 - smoothstep(tt / (0.5 * su.T_ss)))
+        R_w, _ = sole_pose(np.full(tt.size, src.x), np.full(tt.size, src.y), yaw_sw, w_pitch, 0.0)
+        centre = np.array([pr.x, pr.y])
+        zref = np.tile(centre, (tau.size, 1)) + sag["zmp"][:-2, None] * fwd[None, :2]
+        series = {"phi1_deg": np.degrees(phi1[:-2]), "theta1_deg": np.degrees(sag["th1"][:-2]),
+                  "toe_phase": (~sag["sole"][:-2]).astype(float), "angular_momentum": sag["H"][:-2]}
+        if not last:
+            b = su.bounds
+            series.update(angular_momentum_low=np.full(tau.size, b["H_low"]),
+                          angular_momentum_high=np.full(tau.size, b["H_high"]))
+            transitions.append((int(ii[0]) + int(round(su.T_sole / dt)), sup))
+            toe_parts.append((ii[~sag["sole"][:-2]], sag["beta_rate_after_lock"]))
+        name = f"step {k + 1}"
+        joints.single(ii, sup, q[:-2], (R_s[:-2], p_s[:-2]), (path[:-2], R_w[:-2]), zref, series, name)
+        sole_part = sag["sole"][1:tau.size]
+        targets.append((ii[1:][sole_part], sag["zmp"][1:tau.size][sole_part], centre, fwd[:2].copy()))
+        if not last:
+            jj = toe_i[np.flatnonzero(~sag["sole"][:tau.size])[0]:]
+            toe_targets.append((jj, np.full(jj.size - 1, su.toe - TOE_INSET), centre, fwd[:2].copy()))
+        steps_info.append({"step": k + 1, "support": sup, "step_length_m": float((np.array([land.x, land.y]) - centre) @ fwd[:2]),
                            "changed_mid_toe_phase": changed_at is not None,
-                           "rate_sf_rad_s": rate_sf if toe_phase else None,
-                           "H_planned": M * bounds["L_s"] ** 2 * rate_sf if toe_phase else None,
-                           "H_low": bounds["H_low"] if toe_phase else None,
-                           "H_high": bounds["H_high"] if toe_phase else None,
-                           "toe_angle_at_landing_deg": math.degrees(float(pitch[-1]))})
-        footsteps.append(Footstep(sw, src.x, src.y, src.yaw, on_time[sw], ph.t0))
-        on_time[sw] = ph.t1
-        prints[sw] = Footprint(sw, float(land[0]), float(land[1]), pr.yaw)
-        pitch_of[sw] = 0.0
-        pitch_of[sup] = float(pitch[-1])
+                           "rate_sf_rad_s": rate, "H_planned": None if last else su.M * su.bounds["L_s"] ** 2 * rate,
+                           "H_low": None if last else su.bounds["H_low"], "H_high": None if last else su.bounds["H_high"],
+                           "toe_angle_at_landing_deg": math.degrees(float(pitch[-1])), "heading_deg": math.degrees(land.yaw)})
+        log.step(sw, land, ph.t0, ph.t1)
+        pitch_of[sw], pitch_of[sup] = 0.0, float(pitch[-1])
         pi += 1
         if last:
             break
         # phases IV and I: the double support, the rear sole on its toe
+        nxt_last = k + 1 == n - 1
+        front = log.prints[sw]
+        u_a, v_a = su.sole_start(nxt_last, rate=None if nxt_last else su.rate_for(S))
+        xi_u = u_a + v_a / su.omega
+        pv = su.pv
+        ds = DoubleSupport(robot, pr, front, entry, su.T_d, su.bend, rear_pitch=pitch_of[sup])
+        # the waist's x + ẋ/Ω over the front ankle that gives the next sole phase the divergent component it needs
+        xi_w = float((ds.front_xy - ds.mid) @ ds.fwd[:2]) + (xi_u - pv.u0 + pv.x_psi * pv.psi_ref) * su.D / pv.x_psi
+        ds.exit_xi = (xi_w, su.omega)
         ph = phases[pi]
-        tau = t[idx[pi]] - ph.t0
-        end_b, vel_b = _waist_state(base, dt_fd=1e-4)
-        mid = 0.5 * (np.array([pr.x, pr.y]) + toe * fwd[:2] + land)
-        rel = end_b[:2] - mid
-        d_lat = float(rel @ lft[:2]) * side_sign(sup)
-        v_lat = -float(vel_b[:2] @ lft[:2]) * side_sign(sup)
-        x0, v0 = float(rel @ fwd[:2]), float(vel_b[:2] @ fwd[:2])
-        # the exit speed that brings the waist to the transition point at the transition speed (constant
-        # acceleration over the double and the sole phases)
-        x_rel = float((end_b[:2] - land) @ fwd[:2])
-        v_required = (2.0 * (hip_x_sf - x_rel - 0.5 * v0 * T_d) / T_sole - v_sf) / (1.0 + T_d / T_sole)
-        if v_required < 0:
-            warnings.append(f"double support {k + 1}: the step is too short for the speed the toe phase needs "
-                            "(the waist would have to stop); lengthen the step or the period")
-            v_required = 0.0
-        ds = DSContext(robot, legs, sup, sw, pr, land, mid, fwd, lft, end_b, vel_b, x0, v0, d_lat, v_lat, T_d,
-                       v_required, bend, S, rear_pitch=pitch_of[sup])
-        w2, c_y, miss = solve_double_support(ds, np.array(phib[:2]), 0.5 * (tread + robot.sole_width))
+        jj = idx[pi]
+        target = lateral_exit(su.psi_mid, su.qm, su.a_lat, su.T_ss)
+        prior = warm.get(k, new_warm.get(k - 2, new_warm.get(k - 1)))     # this one, else one of its kind
+        w2, c_y, miss, jac = ds.solve(target, su.half_width, start=None if prior is None else prior[0],
+                                      jacobian=None if prior is None else prior[1], tol=DS_TOLERANCE)
+        new_warm[k] = ((w2, c_y), jac)
         if miss > 1e-3:
             warnings.append(f"double support {k + 1}: the next sole support starts {miss:.3g} rad (rad/s) off its "
                             "lateral state; change double_support_ratio or the step period")
-        te = np.concatenate([tau, [T_d - 1e-4, T_d]])
-        tr = ds.trajectory(w2, c_y, te)
-        if tr["short"] > 1e-4:
-            raise InfeasiblePlanError(f"double support {k + 1}: a leg is {tr['short'] * 1000:.1f} mm short; "
-                                      "shorten the step or lower double_support_ratio")
-        ds_info.append({"after_step": k + 1, "pendulum_length_m": (g / w2) if abs(w2) > 1e-12 else None,
-                        "pivot_forward_m": tr["c_x"], "pivot_lateral_m": c_y, "speed_out_m_s": float(tr["vx"][-1]),
-                        "speed_required_m_s": v_required})
-        segments.append(Segment("double", tr["base"][:-2], tr["q"][:-2], np.tile(mid, (tau.size, 1)), {}))
-        state = _support_state(robot, legs[sw], sw, tr["q"][-2:], 1e-4)
+        tr = ds.trajectory(w2, c_y, t[jj] - ph.t0)
+        ds_info.append({"after_step": k + 1, "pendulum_length_m": (su.g / w2) if abs(w2) > 1e-12 else None,
+                        "pivot_forward_m": tr["c_x"], "pivot_clamped": tr["clamped"], "pivot_lateral_m": c_y,
+                        "state_miss": miss})
+        joints.double(jj, tr["base"], ds.soles(jj.size), ds.cart_zmp(tr, su.com_h, su.g), {}, f"double support {k + 1}")
+        state = ds.exit_state(w2, c_y)
         pi += 1
-    for s in SIDES:
-        footsteps.append(Footstep(s, prints[s].x, prints[s].y, prints[s].yaw, on_time[s], phases[-1].t1))
-    start = crouch_shift(robot, legs, standing_prints(robot)[sides[0]], sides[0], t[idx[0]], T, (0.0, 0.0), (apex, bend))
-    stop = crouch_shift(robot, legs, prints[sides[-1]], sides[-1], t[idx[-1]] - phases[-1].t0, T, (apex, bend), (0.0, 0.0))
+    joints.ready(su.start_segment(), idx[0], "start")
+    joints.ready(su.stop_segment(log.prints[su.sides[-1]]), idx[-1], "stop")
+    segments, short = joints.build()
+    warnings += reach_warnings(short, "shorten the step, raise knee_bend or lower swing_height",
+                               "shorten the step or lower double_support_ratio")
+    return {"segments": segments, "targets": targets, "toe_targets": toe_targets, "steps": steps_info, "double_supports": ds_info,
+            "warnings": warnings, "transitions": transitions, "footsteps": log.close(phases[-1].t1), "warm": new_warm,
+            "toe_parts": toe_parts}
+
+
+def _toe_step(su: _Setup, err: np.ndarray) -> np.ndarray:
+    """The change of the sole pitch β on a toe phase's samples (the lock's first … the touch-down sample) that
+    moves its multi-body ZMP by −``err`` [m] on all but the last: the toe pendulum's moment balance on the
+    three-point stencil, δβ_{j+1} = 2 δβ_j − δβ_{j−1} + dt² (ω_t² δβ_j + M g e_j / a_toe), from rest."""
+    pv, dt = su.pv, su.dt
+    w2, gain = pv.omega_toe2, pv.mass * pv.gravity / pv.a_toe
+    out = np.zeros(err.size + 1)
+    prev = 0.0
+    for j in range(err.size):
+        out[j + 1] = 2.0 * out[j] - prev + dt * dt * (w2 * out[j] + gain * err[j])
+        prev = out[j]
+    return out
+
+
+def _line_state(layout, state: tuple[float, ...]) -> tuple[float, float, float, float]:
+    """(ψ, ψ̇, knee, knee rate) of a leg from its (θ1, θ2, θ̇1, θ̇2)."""
+    th1, th2, w1, w2 = state[:4]
+    knee, dknee = th1 - th2, w1 - w2
+    eps = 1e-6
+    dinner = float((inner_angle(layout, knee + eps) - inner_angle(layout, knee - eps)) / (2 * eps))
+    return th1 - float(inner_angle(layout, knee)), w1 - dinner * dknee, knee, dknee
+
+
+def _sagittal(su: _Setup, start: tuple[float, float, float, float], last: bool, tt: np.ndarray,
+              dist: tuple[np.ndarray, np.ndarray], toe_c: tuple[np.ndarray, np.ndarray],
+              rate: float | None) -> dict[str, np.ndarray]:
+    """Support-leg link angles θ1, θ2, sole pitch, the design ZMP (ahead of the sole centre) and the model's
+    momentum over one single support at times ``tt`` (phases II and III; the last step stops on its sole)."""
+    pv, lay = su.pv, su.legs["left"]
+    T_s, end, _, z_end = su.sole_plan(last, rate=rate)
+    psi0, dpsi0, knee0, dknee0 = start
+    sole = tt < T_s - 1e-9 if not last else np.ones(tt.size, dtype=bool)
+    out = {k: np.zeros(tt.size) for k in ("th1", "th2", "pitch", "H", "zmp")}
+    out["sole"] = sole
+    ts = tt[sole]
+    in_sole = dist[0] < T_s - 1e-9
+    psi, dpsi, z = pp.sole_phase(pv, T_s, (psi0, dpsi0), end, z_end, ts, (dist[0][in_sole], dist[1][in_sole])
+                                 if in_sole.any() else None)
+    knee = cubic(knee0, dknee0, su.bend, 0.0, T_s, ts)[0].ravel()
+    out["th1"][sole] = psi + inner_angle(lay, knee)
+    out["th2"][sole] = out["th1"][sole] - knee
+    out["H"][sole] = pv.a_sole * dpsi
+    out["zmp"][sole] = z
+    out["beta_rate_after_lock"] = None
+    if not last:
+        tl = tt[~sole] - T_s
+        toe = dict(su.toe_motion(tl, rate))
+        after = toe_c[0] >= T_s - 1e-9
+        toe["beta"] = toe["beta"] + np.interp(tt[~sole], toe_c[0][after], toe_c[1][after])
+        out["th1"][~sole] = su.psi_sf + toe["psi_a"] + toe["beta"] + float(inner_angle(lay, su.bend))
+        out["th2"][~sole] = out["th1"][~sole] - su.bend
+        out["pitch"][~sole] = toe["beta"]
+        out["H"][~sole] = toe["momentum"]
+        out["zmp"][~sole] = su.toe - TOE_INSET
+        out["beta_rate_after_lock"] = float(np.interp(su.lock, tl, toe["beta_rate"]))
+    return out
+
+
+def _finish(su: _Setup, walk: dict[str, Any], history: list[float], converged: bool) -> Motion:
+    robot, dt = su.robot, su.dt
+    b = su.bounds
     info = {
-        "strategy": "IV (multi-phase gait)", "bounds": bounds, "rate_sf_rad_s": rate_sf, "rate_ti_rad_s": rate_ti,
-        "toe_pendulum": {"omega_1_s": w_t, "beta_eq_deg": math.degrees(beta_eq), "k": k_t},
-        "steps": steps_info, "double_supports": ds_info, "transition_speed_m_s": v_sf,
-        "single_support_s": [[p.t0, p.t1] for p in phases if p.kind == "single"],
-        "toe_phase_s": [[p.t0 + T_sole, p.t1] for p in phases if p.kind == "single"][:-1],
+        "strategy": "IV (multi-phase gait)", "bounds": b, "rate_sf_rad_s": su.rate_sf, "rate_ti_rad_s": su.rate_ti,
+        "toe_pendulum": {"omega_1_s": math.sqrt(su.pv.omega_toe2), "a_toe_kg_m2": su.pv.a_toe, "a_lock_kg_m2": su.pv.a_lock},
+        "sole_pendulum": {"omega_1_s": su.omega, "a_sole_kg_m2": su.pv.a_sole},
+        "collision": {"lock_s": su.lock, "toe_rate_whole_robot_rad_s": pp.collision_toe_rate(su.pv, su.rate_sf),
+                      "toe_rate_eq35_rad_s": su.rate_ti,
+                      "toe_rate_after_lock_rad_s": [r for _, r in walk["toe_parts"]]},
+        "steps": walk["steps"], "double_supports": walk["double_supports"], "passes": len(history), "stride_m": su.S0,
+        "phase_durations_s": {"sole": su.T_sole, "toe": su.T_toe, "double": su.T_d, "start_stop": su.T_end},
+        "single_support_s": [[p.t0, p.t1] for p in su.phases if p.kind == "single"],
+        "toe_phase_s": [[p.t0 + su.T_sole, p.t1] for p in su.phases if p.kind == "single"][:-1],
     }
-    if n >= 5:
-        info["cycle_s"] = [phases[5].t0, phases[5].t0 + 2 * T]
-    motion = assemble(robot, dt, [start] + segments + [stop], footsteps, info, warnings)
-    motion.support[boundary] = "double"
+    if su.n >= 5:
+        info["cycle_s"] = [su.phases[5].t0, su.phases[5].t0 + 2 * (su.T_ss + su.T_d)]
+    motion = assemble(robot, dt, walk["segments"], walk["footsteps"], info, walk["warnings"])
+    motion.support[su.boundary] = "double"
     com = center_of_mass(robot, motion.base, motion.q)
-    zsm = zmp_from_com(com, motion.dt)
+    zsm = zmp_from_com(com, dt)
+    double = motion.support == "double"
+    motion.zmp_ref[double] = zsm[double]
+    for side in SIDES:                   # single support: the design ZMP along the foot, the planned COM's across it
+        m = motion.support == side
+        yaw = motion.feet[side][m, 3]
+        lft = np.column_stack([-np.sin(yaw), np.cos(yaw)])
+        off = np.einsum("ni,ni->n", zsm[m] - motion.zmp_ref[m], lft)
+        motion.zmp_ref[m] += off[:, None] * lft
     toe_mask = motion.series["toe_phase"] > 0.5
-    motion.zmp_ref[~toe_mask] = zsm[~toe_mask]          # outside the toe phase: the single-mass ZMP of the plan
-    _point_mass_momentum(robot, motion, com, toe, toe_mask)
-    _measure_momentum(robot, motion, transitions, bounds)
-    return motion, targets
+    _point_mass_momentum(robot, motion, com, su.toe, toe_mask)
+    _measure_momentum(robot, motion, walk["transitions"], b)
+    motion.history = history
+    motion.iterations_run = len(history)
+    motion.converged = converged
+    return motion
 
 
 def _point_mass_momentum(robot: Any, motion: Motion, com: np.ndarray, toe: float, toe_mask: np.ndarray) -> None:
     """Series ``angular_momentum``: the single-link model's M (r × ṙ)_y of the planned centre of mass about the
     support ankle (sole phase) or the support toe (toe phase) [kg m²/s]."""
     v = np.gradient(com, motion.dt, axis=0)
-    H = np.zeros(motion.n)
-    last = "left"
-    for i in range(motion.n):
-        sup = motion.support[i] if motion.support[i] != "double" else last
-        last = sup
-        f = motion.feet[sup][i]
-        if toe_mask[i]:
-            pitch = motion.series[f"{sup}_sole_pitch"][i]
-            c, s_ = math.cos(f[3]), math.sin(f[3])
-            point = np.array([f[0] + toe * math.cos(pitch) * c, f[1] + toe * math.cos(pitch) * s_, 0.0])
-        else:
-            point = np.array([f[0], f[1], f[2] + leg_layout(robot, sup).ankle_height])
-        r = com[i] - point
-        H[i] = robot.mass * (r[2] * v[i, 0] - r[0] * v[i, 2])
-    motion.series["angular_momentum"] = H
+    sup = np.asarray(motion.support, dtype=object).copy()
+    single = sup != "double"
+    if single.any():                  # a double support counts for the foot that last supported alone
+        last = np.maximum.accumulate(np.where(single, np.arange(sup.size), 0))
+        sup = np.where(single, sup, sup[last])
+        sup[~single & ~single[last]] = "left"
+    feet = np.where((sup == "left")[:, None], motion.feet["left"], motion.feet["right"])
+    pitch = np.where(sup == "left", motion.series["left_sole_pitch"], motion.series["right_sole_pitch"])
+    ah = np.where(sup == "left", leg_layout(robot, "left").ankle_height, leg_layout(robot, "right").ankle_height)
+    c, s_ = np.cos(feet[:, 3]), np.sin(feet[:, 3])
+    point = np.where(toe_mask[:, None],
+                     np.column_stack([feet[:, 0] + toe * np.cos(pitch) * c, feet[:, 1] + toe * np.cos(pitch) * s_,
+                                      np.zeros(motion.n)]),
+                     np.column_stack([feet[:, 0], feet[:, 1], feet[:, 2] + ah]))
+    r = com - point
+    fwd_v = v[:, 0] * c + v[:, 1] * s_
+    fwd_r = r[:, 0] * c + r[:, 1] * s_
+    motion.series["angular_momentum"] = robot.mass * (r[:, 2] * fwd_v - fwd_r * v[:, 2])
 
 
 def _swing(p0: np.ndarray, p1: np.ndarray, height: float, duration: float, t: np.ndarray) -> np.ndarray:
+    """Swing sole centre (M, 3) from ``p0`` to the floor point ``p1``: progress 6s² − 8s³ + 3s⁴ (no speed at
+    either end, no acceleration at touch-down), lift ``height`` (1 − cos 2πs)/2 above the line from p0's height."""
     s = np.clip(np.asarray(t, dtype=float) / duration, 0.0, 1.0)
     prog = s * s * (6.0 - 8.0 * s + 3.0 * s * s)
     out = p0[None, :] + (p1 - p0)[None, :] * prog[:, None]
@@ -643,15 +647,17 @@ def _measure_momentum(robot: Any, motion: Motion, transitions: list, bounds: dic
     H = np.zeros(motion.n)
     measured = []
     qs = base_to_pinocchio(motion.base, motion.q)
-    for i, sup, _ in transitions:
+    for i, sup in transitions:
         i = min(max(i - 1, 1), motion.n - 2)           # just before the ankle locks
         v = pin.difference(model, qs[i - 1], qs[i + 1]) / (2 * motion.dt)
         pin.computeCentroidalMomentum(model, data, qs[i], v)
-        ankle = leg_layout(robot, sup).ankle
+        lay = leg_layout(robot, sup)
         sole = motion.feet[sup][i]
-        ankle_w = np.array([sole[0], sole[1], ankle[2] - leg_layout(robot, sup).sole[2]])
+        ankle_w = np.array([sole[0], sole[1], lay.ankle[2] - lay.sole[2]])
         c = np.array(data.com[0])
-        h = float(data.hg.angular[1] + np.cross(c - ankle_w, data.hg.linear)[1])
+        hw = np.array(data.hg.angular) + np.cross(c - ankle_w, np.array(data.hg.linear))
+        axis = np.array([-math.sin(sole[3]), math.cos(sole[3]), 0.0])       # the foot's pitch axis
+        h = float(hw @ axis)
         measured.append(h)
         H[i] = h
     motion.series["angular_momentum_measured"] = H

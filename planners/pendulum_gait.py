@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import functools
 import math
+import threading
 from dataclasses import dataclass
 from typing import Any
 
@@ -46,7 +47,7 @@ import pinocchio as pin
 
 from robots.ik import leg_ik, whole_body_ik
 from robots.kinematics import frame_poses
-from robots.rotations import base_pose, matrix_yaw, quat_to_matrix, yaw_matrix
+from robots.rotations import base_pose, matrix_yaw, yaw_matrix
 
 from .errors import InfeasiblePlanError
 from .gait import Footstep, Motion
@@ -169,10 +170,58 @@ def hip_distance(layout: LegLayout, knee: np.ndarray) -> np.ndarray:
     return np.sqrt(layout.thigh ** 2 + layout.shank ** 2 + 2 * layout.thigh * layout.shank * np.cos(knee))
 
 
-def support_link_angles(robot: Any, side: str, base: np.ndarray, sole_xy: np.ndarray,
+def support_angles(layout: LegLayout, hip_x: float, knee: float) -> tuple[float, float]:
+    """(θ1, θ2) [rad] of a support leg whose hip is ``hip_x`` [m] ahead of the ankle with the knee flexed by ``knee``."""
+    d = float(hip_distance(layout, knee))
+    if abs(hip_x) >= d:
+        raise InfeasiblePlanError("the crouched landing posture is out of reach; lower knee_bend or the step")
+    th1 = math.atan2(hip_x, math.sqrt(d * d - hip_x * hip_x)) + float(inner_angle(layout, knee))
+    return th1, th1 - knee
+
+
+def crouch_angles(layout: LegLayout, knee: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(θ1, θ2) of a leg flexed by ``knee`` [rad] with the ankle right below the hip."""
+    th1 = inner_angle(layout, knee)
+    return th1, th1 - np.asarray(knee, dtype=float)
+
+
+def turn_leg(layout: LegLayout, th1: np.ndarray, th2: np.ndarray, roll: np.ndarray,
+             delta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A leg given by its shank and thigh angles θ1, θ2 (the support-leg convention of note B1) and its roll ρ in
+    one frame, seen from a frame turned by ``delta`` [rad] about the vertical: (θ1', θ2', ρ'), its knee kept.
+
+    The ankle→hip line (length and lean from :func:`hip_distance`,
+    :func:`inner_angle`) is the vector (x, −w sin ρ, w cos ρ); turned into
+    the other frame it gives the new roll and lean.  The Furuta models live
+    in the support foot's frame; with it a leg whose foot has another heading
+    (the swing leg of a turning walk) keeps the models' posture in the world.
+    """
+    th1, th2, roll, delta = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (th1, th2, roll, delta)))
+    knee = th1 - th2
+    inner = inner_angle(layout, knee)
+    line = th1 - inner
+    d = hip_distance(layout, knee)
+    x, w = d * np.sin(line), d * np.cos(line)
+    y, z = -w * np.sin(roll), w * np.cos(roll)
+    c, s = np.cos(delta), np.sin(delta)
+    x, y = c * x + s * y, -s * x + c * y
+    t1 = np.arctan2(x, np.hypot(y, z)) + inner
+    return t1, t1 - knee, np.arctan2(-y, z)
+
+
+def swing_in_own_frame(layout: LegLayout, theta: np.ndarray, roll: np.ndarray,
+                       delta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(θ4, θ5, ρ) of the swing leg, given in the support foot's frame by ``theta (N, 5)`` and ``roll``, in its own
+    foot's frame turned by ``delta`` [rad] (:func:`turn_leg` with θ1 = −θ5, θ2 = −θ4)."""
+    a, b, r = turn_leg(layout, -theta[:, 4], -theta[:, 3], roll, delta)
+    return -b, -a, r
+
+
+def support_link_angles(robot: Any, side: str, waist: np.ndarray, waist_yaw: Any, sole_xy: np.ndarray,
                         sole_yaw: float) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
     """(θ1, θ2, φ1) ``(M,)`` of ``side``'s leg standing flat on ``sole_xy`` [m] with yaw ``sole_yaw`` [rad]
-    below an upright waist ``base (M, 7)`` (any yaw) — the inverse of :func:`single_support_joints` in closed form.
+    below an upright waist at ``waist (M, 3)`` [m] with yaw ``waist_yaw`` [rad] (scalar or (M,)) — the
+    inverse of :func:`single_support_joints` in closed form.
 
     Between its two roll joints a leg is a planar chain (hip pitch, knee,
     ankle pitch) in the plane that contains both roll axes, so the leg's roll
@@ -185,9 +234,8 @@ def support_link_angles(robot: Any, side: str, base: np.ndarray, sole_xy: np.nda
     if (np.abs(lay.hip_roll_point[:2] - lay.hip[:2]).max() > 1e-9
             or np.abs(lay.ankle_roll_point[:2] - lay.ankle[:2]).max() > 1e-9):
         return None
-    b = np.asarray(base, dtype=float)
-    yaw_w = matrix_yaw(quat_to_matrix(b[:, 3:7]))
-    cw, sw = np.cos(yaw_w), np.sin(yaw_w)
+    b = np.asarray(waist, dtype=float)
+    cw, sw = np.cos(waist_yaw), np.sin(waist_yaw)
     hx, hy, hz = lay.hip_roll_point
     hip = np.column_stack([b[:, 0] + cw * hx - sw * hy, b[:, 1] + sw * hx + cw * hy, b[:, 2] + hz])
     c, s = math.cos(sole_yaw), math.sin(sole_yaw)
@@ -272,12 +320,48 @@ def sole_pose(x: np.ndarray, y: np.ndarray, yaw: np.ndarray, pitch: np.ndarray |
     return R, toe_point - R[:, :, 0] * toe
 
 
+def sole_in_waist(robot: Any, side: str, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Pose ``(R (N,3,3), p (N,3))`` of ``side``'s sole frame in the waist frame for joints ``q (N, J)``.
+
+    Batched forward kinematics (:func:`robots.kinematics.frame_poses`); a few
+    frames go through pinocchio one by one, which is quicker for them.
+    """
+    q = np.asarray(q, dtype=float)
+    n = q.shape[0]
+    fid = leg_layout(robot, side).sole_frame_id
+    if n > 8:
+        R, p = frame_poses(robot, [fid], base_pose(np.zeros((n, 3))), q)
+        return R[:, 0], p[:, 0]
+    model, data = robot.model, _pin_data(robot.model)
+    R, p = np.empty((n, 3, 3)), np.empty((n, 3))
+    cfg = np.zeros(7 + q.shape[1])
+    cfg[6] = 1.0
+    for i in range(n):
+        cfg[7:] = q[i]
+        pin.framesForwardKinematics(model, data, cfg)
+        R[i], p[i] = data.oMf[fid].rotation, data.oMf[fid].translation
+    return R, p
+
+
+_LOCAL = threading.local()
+
+
+def _pin_data(model: pin.Model) -> pin.Data:
+    """A pinocchio workspace for ``model``, one per thread."""
+    cache = getattr(_LOCAL, "data", None)
+    if cache is None:
+        cache = _LOCAL.data = {}
+    entry = cache.get(id(model))
+    if entry is None or entry[0] is not model:
+        if len(cache) > 16:
+            cache.clear()
+        entry = cache[id(model)] = (model, model.createData())
+    return entry[1]
+
+
 def base_on_support(robot: Any, q: np.ndarray, support: str, sole_R: np.ndarray, sole_p: np.ndarray) -> np.ndarray:
     """Waist poses ``(N, 7)`` that keep the ``support`` sole at ``(sole_R, sole_p)`` for joints ``q (N, J)``."""
-    n = q.shape[0]
-    fid = leg_layout(robot, support).sole_frame_id
-    R_ws, p_ws = frame_poses(robot, [fid], base_pose(np.zeros((n, 3))), q)
-    R_ws, p_ws = R_ws[:, 0], p_ws[:, 0]
+    R_ws, p_ws = sole_in_waist(robot, support, q)
     R_b = sole_R @ np.transpose(R_ws, (0, 2, 1))
     p_b = sole_p - np.einsum("nij,nj->ni", R_b, p_ws)
     return base_pose(p_b, rotation=R_b)
@@ -624,6 +708,25 @@ class WalkJoints:
             expect = int(p.idx[-1]) + 1
             segments.append(Segment(p.support, p.base, p.q, p.zmp_ref, p.series))
         return segments, short
+
+
+def reach_warnings(short: dict[str, float], swing_hint: str, double_hint: str) -> list[str]:
+    """Check the legs' reach after :meth:`WalkJoints.build` (pieces named "step k" and "double support k").
+
+    Raises :class:`InfeasiblePlanError` for a swing foot more than 0.5 mm or a
+    double-support leg more than 0.1 mm out of reach (``…_hint`` says how to
+    mend it); returns words for a swing foot more than 0.1 mm off its path.
+    """
+    out = []
+    for name, s in short.items():
+        if name.startswith("step") and s > 5e-4:
+            raise InfeasiblePlanError(f"{name}: the swing foot is {s * 1000:.1f} mm out of reach; {swing_hint}")
+        if name.startswith("step") and s > 1e-4:
+            out.append(f"{name}: the swing foot is {s * 1000:.2f} mm off its path (a stretched leg, or a sole "
+                       f"orientation its joints cannot take); {swing_hint}")
+        if name.startswith("double") and s > 1e-4:
+            raise InfeasiblePlanError(f"{name}: a leg is {s * 1000:.1f} mm short; {double_hint}")
+    return out
 
 
 def _leg_columns(robot: Any, side: str) -> list[int]:

@@ -55,12 +55,12 @@ import numpy as np
 
 from robots.ik import leg_geometry, leg_ik, whole_body_ik
 from robots.indices import knee_angle_deg, knee_stretch_index, knee_torque_index
-from robots.kinematics import center_of_mass
+from robots.kinematics import kinematic_tree
 from robots.rotations import quat_to_matrix, yaw_matrix
-from robots.zmp import multibody_zmp
+from robots.zmp import zmp_and_com
 
 from .context import PlanContext
-from .convergent import WalkState, converge, smooth_toward, solve_motion
+from .convergent import WalkState, converge, smooth_toward, smooth_toward_factor, solve_motion
 from .evaluate import support_leg
 from .gait import Motion
 from .params import Param
@@ -74,6 +74,7 @@ STANCE_KNEE_MIN_DEG = 2.0  # the waist stays low enough that a standing knee kee
 KNEE_STRAIGHT_DEG = 2.5   # a knee within this of 180° counts as straight (no reach to spare) [deg]
 SWING_KNEE_MIN_DEG = 10.0  # ... and a swinging knee this much (a swing leg is never stretched)
 PROBES = 8                # candidate directions on the circle of Fig. 6
+REACH_MARGIN = 1e-6       # [m] a hip this far beyond the stretched leg leaves the sole short, unsolved
 
 STRAIGHT_PARAMS: tuple[Param, ...] = (
     Param("delta_h", "ΔH", 0.001, 0.0, 0.02, 0.0005, "m",
@@ -264,16 +265,34 @@ def reach_heights(robot: Any, base: np.ndarray, feet: dict[str, np.ndarray], sup
 # ---------------------------------------------------------------------------
 # ΔP_min (Fig. 6).
 
+def _beyond_reach(robot: Any, side: str, base: np.ndarray, feet: np.ndarray) -> np.ndarray:
+    """(N,) True where the hip centre lies more than ``REACH_MARGIN`` beyond the stretched leg from its ankle.
+
+    The analytic leg IK reports exactly this distance as the shortfall (Eq. 21's
+    case), so :func:`candidate_index` need not solve such a frame.  All False
+    for a leg solved numerically (a five-joint leg may reach past it by
+    tilting the foot) or whose root is not the waist.
+    """
+    geo = leg_geometry(robot, side)
+    tree = kinematic_tree(robot)
+    if not geo.analytic or geo.root_id != 1 or not tree.place_identity[1] or tree.place_p[1].any():
+        return np.zeros(base.shape[0], dtype=bool)
+    hip, ankle = _leg_points(robot, side, base, feet)
+    return np.linalg.norm(hip - ankle, axis=1) > geo.reach_max + REACH_MARGIN
+
+
 def candidate_index(robot: Any, state: WalkState, feet: dict[str, np.ndarray], zmp_ref: np.ndarray,
                     moves: list[np.ndarray], leg: np.ndarray, mask: np.ndarray, *, index: str,
                     dt: float) -> np.ndarray:
     """The ``index`` ("ksi" or "kti") of the support leg with the COG and waist moved by each of ``moves``.
 
     ``moves``: M arrays (N,3) [m]; returns (M, N).  The support leg ``leg
-    (N,)`` is solved again for the moved waist (``robots.ik.leg_ik``); frames
-    outside ``mask`` and frames where the leg then falls short of its sole
-    target get +inf.  KSI is evaluated on the masked frames only, all moves in
-    one batch; KTI needs each moved trajectory whole (it differentiates it).
+    (N,)`` is solved again for the moved waist (``robots.ik.leg_ik``, started
+    from the current joints, all moves in one batch); frames outside ``mask``
+    and frames where the leg then falls short of its sole target get +inf.
+    KSI is evaluated on the masked frames only, all moves in one batch (a
+    frame whose hip the move takes beyond the leg's reach is short without
+    solving it); KTI needs each moved trajectory whole (it differentiates it).
     """
     n = state.base.shape[0]
     m = len(moves)
@@ -284,32 +303,35 @@ def candidate_index(robot: Any, state: WalkState, feet: dict[str, np.ndarray], z
             continue
         geo = leg_geometry(robot, side)
         cols = list(geo.columns)
-        groups = [np.flatnonzero(sel)] * m if index == "ksi" else [np.arange(n)] * m
-        for j0 in range(m) if index == "kti" else [None]:
-            chosen = range(m) if j0 is None else [j0]
-            idx = np.concatenate([groups[j] for j in chosen])
-            mv = np.concatenate([moves[j][groups[j]] for j in chosen])
-            base = state.base[idx].copy()
-            base[:, :3] += mv
-            q = state.q[idx].copy()
-            short = state.shortfall.get(side, np.zeros(n))[idx].copy()
-            moved = np.any(mv != 0.0, axis=1)
-            if moved.any():
-                sol = leg_ik(robot, side, base[moved], feet[side][idx[moved], :3], yaw_matrix(feet[side][idx[moved], 3]))
-                q[np.ix_(moved, cols)] = sol.q
-                short[moved] = sol.shortfall
-            if index == "kti":
-                v = knee_torque_index(robot, side, base, q, dt)
-            else:
-                v = knee_stretch_index(robot, side, base, q, zmp_ref[idx], state.com[idx] + mv)
-            v = np.where(moved & (short > 1e-9), np.inf, v)
-            start = 0
-            for j in chosen:
-                k = groups[j].size
-                vals = v[start:start + k]
-                keep = sel[groups[j]]
-                out[j, groups[j][keep]] = vals[keep]
-                start += k
+        rows = np.flatnonzero(sel) if index == "ksi" else np.arange(n)
+        k = rows.size
+        idx = np.tile(rows, m)                                   # candidate j: entries j k … (j+1) k − 1
+        mv = np.concatenate([moves[j][rows] for j in range(m)])
+        base = state.base[idx].copy()
+        base[:, :3] += mv
+        q = state.q[idx].copy()
+        short = state.shortfall.get(side, np.zeros(n))[idx].copy()
+        moved = np.any(mv != 0.0, axis=1)
+        solve = moved.copy()
+        if index == "ksi" and moved.any():
+            far = moved & _beyond_reach(robot, side, base, feet[side][idx])
+            short[far] = np.inf
+            solve &= ~far
+        if solve.any():
+            # started from the current joints: the move is small, so the numeric solver needs a few steps only
+            sol = leg_ik(robot, side, base[solve], feet[side][idx[solve], :3], yaw_matrix(feet[side][idx[solve], 3]),
+                         q_init=q[np.ix_(solve, cols)])
+            q[np.ix_(solve, cols)] = sol.q
+            short[solve] = sol.shortfall
+        if index == "kti":
+            v = np.concatenate([knee_torque_index(robot, side, base[j * k:(j + 1) * k], q[j * k:(j + 1) * k], dt)
+                                for j in range(m)])
+        else:
+            v = knee_stretch_index(robot, side, base, q, zmp_ref[idx], state.com[idx] + mv)
+        v = np.where(moved & (short > 1e-9), np.inf, v)
+        keep = sel[rows]
+        for j in range(m):
+            out[j, rows[keep]] = v[j * k:(j + 1) * k][keep]
     return out
 
 
@@ -382,6 +404,7 @@ def run(robot: Any, params: dict[str, Any], ctx: PlanContext) -> Motion:
     bound = float(params["knee_acc_max"]) * dt * dt
     delta_h, e_th = float(params["delta_h"]), float(params["e_th"])
     counters = {"lift": 0, "lower": 0, "bounded": 0}
+    smoother = smooth_toward_factor(k_z, fs.n) if fs.n >= 3 else None   # Eq. 19's matrix: k and N only
 
     def modify(i: int, state: WalkState, e_zmp: np.ndarray, e_g: np.ndarray) -> np.ndarray:
         straight = np.zeros(fs.n, dtype=bool)   # a leg (support or swing) without reach to spare
@@ -396,11 +419,13 @@ def run(robot: Any, params: dict[str, Any], ctx: PlanContext) -> Motion:
         lower = straight & (err > e_th)
         counters["lift"] += int((dp[:, 2] > 0).sum())
         counters["lower"] += int(lower.sum())
-        target_z = dp[:, 2] - np.where(lower, delta_h, 0.0)
-        ez = smooth_toward(target_z, k_z, state.target[:, 2])
-        flat = np.zeros(fs.n)   # the horizontal moves are smoothed alone, not the sway of the COG
-        exy = np.column_stack([smooth_toward(dp[:, 0], k_z, flat), smooth_toward(dp[:, 1], k_z, flat)])
-        return np.column_stack([e_g + exy, ez])
+        target = dp.copy()
+        target[:, 2] -= np.where(lower, delta_h, 0.0)
+        current = np.zeros((fs.n, 3))   # the horizontal moves are smoothed alone, not the sway of the COG
+        current[:, 2] = state.target[:, 2]
+        e = smooth_toward(target, k_z, current, factor=smoother)
+        e[:, :2] += e_g
+        return e
 
     def adjust(base: np.ndarray) -> np.ndarray:
         out = base.copy()
@@ -417,9 +442,8 @@ def run(robot: Any, params: dict[str, Any], ctx: PlanContext) -> Motion:
         base = state.base.copy()
         base[:, 2] += dk
         base = adjust(base)
-        q, short = whole_body_ik(robot, base, fs.feet)
-        com = center_of_mass(robot, base, q)
-        zmp = multibody_zmp(robot, base, q, dt)
+        q, short = whole_body_ik(robot, base, fs.feet, q_init=state.q)
+        zmp, com = zmp_and_com(robot, base, q, dt)
         return WalkState(target=state.target, base=base, q=q, com=com, zmp=zmp, shortfall=short, slope=state.slope)
 
     def settle(state: WalkState) -> WalkState:

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from planners.context import PlanContext
-from planners.errors import InfeasiblePlanError, PlanCancelled
+from planners.errors import InfeasiblePlanError
 from planners.gait import Footstep, GaitPlan
 from planners.params import Param, resolve, shared
 from planners.registry import Planner
@@ -100,4 +100,4 @@ def install(monkeypatch: Any) -> None:
     monkeypatch.setattr(registry, "plan", routed)
 
 
-__all__ = ["PLANNER", "plan", "install", "PlanCancelled"]
+__all__ = ["PLANNER", "plan", "install"]

@@ -168,6 +168,31 @@ def test_a_preset_round_trips_through_download_and_upload(page, tmp_path):
         arg=[page.locator("label", has_text="Step length").first.get_attribute("for"), saved])
 
 
+CHART_STATE = """() => Object.values((window.__viserTestpoints || {}).uplots || {}).map(x => ({
+    title: x.chart.root.querySelector('.u-title') ? x.chart.root.querySelector('.u-title').textContent : '',
+    series: x.chart.series.length, ymin: x.chart.scales.y ? x.chart.scales.y.min : null,
+    ymax: x.chart.scales.y ? x.chart.scales.y.max : null }))"""
+
+
+def test_pinning_overlays_the_plots_and_keeps_them_readable(page):
+    page.get_by_text("Plots", exact=True).first.click()
+    page.wait_for_function(f"() => ({CHART_STATE})().some(c => c.title.startsWith('ZMP and COG, forward'))")
+    before = {c["title"]: c["series"] for c in page.evaluate(CHART_STATE)}
+    page.get_by_text("Compare", exact=True).first.click()
+    page.get_by_text("Pin current plan", exact=True).first.click()
+    page.get_by_text("Plots", exact=True).first.click()
+    title = "ZMP and COG, forward x [m]"
+    page.wait_for_function(
+        f"([t, n]) => ({CHART_STATE})().some(c => c.title === t && c.series > n)", arg=[title, before[title]])
+    for chart in page.evaluate(CHART_STATE):
+        if chart["title"].startswith("ZMP and COG"):
+            assert chart["ymin"] is not None and chart["ymax"] is not None and chart["ymin"] < chart["ymax"], chart
+    page.get_by_text("Compare", exact=True).first.click()
+    page.get_by_text("Clear pinned plan", exact=True).first.click()
+    page.get_by_text("Nothing pinned.", exact=True).wait_for(timeout=30000)
+    page.get_by_text("Gait", exact=True).first.click()
+
+
 def test_switching_planner_changes_the_sliders(page, designer):
     assert page.locator("label", has_text="ΔH").count() == 0
     planner_input = page.locator(f"[id='{page.locator('label', has_text='Planner').first.get_attribute('for')}']")

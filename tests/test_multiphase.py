@@ -85,3 +85,60 @@ def test_bad_input(mk4):
         plan(mk4, "multiphase", {"n_steps": 4, "change_step": 6})
     with pytest.raises(ParamError):
         plan(mk4, "multiphase", {"momentum_ratio": 2.0})
+
+
+SHIPPED = ("mk1", "mk2", "mk3", "mk4", "mk5", "hoap1")
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_defaults_keep_the_zmp_in_the_support_polygon(name):
+    """The default walk of every shipped robot: the multi-body ZMP (evaluate's 3-point stencil) never leaves the
+    support polygon — no ZMP warning, margin ≥ −1 mm — through the lock and the toe phases included."""
+    p = plan(name, "multiphase", {})
+    assert not [w for w in p.warnings if w.startswith("ZMP")]
+    assert p.metrics["zmp_margin_min_m"] >= -1e-3
+    assert p.series["toe_phase"].sum() > 0
+
+
+def test_toe_phase_zmp_on_the_toe_edge(walk, mk4):
+    """Phase III is a rotation about the toe edge: the multi-body ZMP lies on that edge (within a millimetre
+    behind it, never ahead) while the heel is up."""
+    half = 0.5 * mk4.sole_length
+    for t0, t1 in walk.info["toe_phase_s"]:
+        m = (walk.t > t0 + 0.5 * walk.dt) & (walk.t < t1 - 0.5 * walk.dt) & (walk.support != "double")
+        side = walk.support[m][0]
+        f = walk.feet[side][m]
+        pitch = walk.series[f"{side}_sole_pitch"][m]
+        toe = f[:, :2] + half * np.cos(pitch)[:, None] * np.column_stack([np.cos(f[:, 3]), np.sin(f[:, 3])])
+        ahead = np.einsum("ni,ni->n", walk.zmp[m] - toe, np.column_stack([np.cos(f[:, 3]), np.sin(f[:, 3])]))
+        assert ahead.max() <= 1e-4 and ahead.min() > -1e-3
+
+
+def test_lock_keeps_the_momentum_about_the_toe(walk, mk4):
+    """Eq. 35's inelastic collision, spread over the lock: the whole robot's angular momentum about the toe edge
+    (pinocchio's centroidal momentum of the planned motion) changes across the lock only by the gravity impulse
+    ∫ M g (x_G − x_toe) dt; and for the robot's inertia the toe rate it leaves is Eq. 35's within 3 %."""
+    import pinocchio as pin
+    from robots.rotations import base_to_pinocchio
+    model, data = mk4.model, mk4.model.createData()
+    qs = base_to_pinocchio(walk.base, walk.q)
+    lock = walk.info["collision"]["lock_s"]
+    t0, _ = walk.info["toe_phase_s"][2]
+    i0 = int(round(t0 / walk.dt))
+    i1 = i0 + int(round(lock / walk.dt))
+    side = walk.support[i0 + 1]
+    f = walk.feet[side][i0]
+    fwd = np.array([math.cos(f[3]), math.sin(f[3]), 0.0])
+    toe = np.array([f[0], f[1], 0.0]) + 0.5 * mk4.sole_length * fwd
+    axis = np.array([-fwd[1], fwd[0], 0.0])
+    H, x = [], []
+    for i in range(i0, i1 + 1):
+        v = pin.difference(model, qs[i - 1], qs[i + 1]) / (2 * walk.dt)
+        pin.computeCentroidalMomentum(model, data, qs[i], v)
+        c = np.array(data.com[0])
+        H.append(float((np.array(data.hg.angular) + np.cross(c - toe, np.array(data.hg.linear))) @ axis))
+        x.append(float((c - toe) @ fwd))
+    impulse = mk4.mass * 9.81 * np.trapezoid(x, dx=walk.dt)
+    assert abs(H[-1] - (H[0] + impulse)) < 0.02 * abs(H[0])
+    c = walk.info["collision"]
+    assert c["toe_rate_whole_robot_rad_s"] == pytest.approx(c["toe_rate_eq35_rad_s"], rel=0.03)

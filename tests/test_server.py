@@ -221,7 +221,7 @@ def test_builtin_presets_are_valid_and_reproduce_the_papers():
 @pytest.fixture
 def toy_server(monkeypatch):
     _toy_planner.install(monkeypatch)
-    designer = start_server(robot="mk3", planner="toy", port=0)
+    designer = start_server(robot="mk3", planner="toy", port=0, processes=False)
     yield designer
     designer.stop()
 
@@ -258,7 +258,7 @@ def test_a_robot_folder_from_the_command_line_is_offered(monkeypatch, tmp_path):
     shutil.copytree(load_robot("mk3").folder, folder)
     toml = folder / "robot.toml"
     toml.write_text(toml.read_text().replace('name = "mk3"', 'name = "student"'))
-    designer = start_server(robot=str(folder), planner="toy", port=0)
+    designer = start_server(robot=str(folder), planner="toy", port=0, processes=False)
     try:
         assert designer.default_robot == "student" and "student" in designer.robot_choices
         tabs, (session,) = _tab_session(designer)
@@ -267,6 +267,19 @@ def test_a_robot_folder_from_the_command_line_is_offered(monkeypatch, tmp_path):
             t.close()
     finally:
         designer.stop()
+
+
+def test_an_oversized_upload_is_dropped_before_it_is_buffered(toy_server):
+    tab = FakeTab(toy_server.port)
+    try:
+        (session,) = toy_server.wait_for_sessions(1)
+        states = session.target.gui._current_file_upload_states        # viser's upload buffers (private)
+        big = tab.start_upload("Load preset", "huge.json", MAX_PRESET_BYTES + 1, part_count=100)
+        small = tab.start_upload("Load preset", "ok.json", 100)
+        _wait(lambda: small in states)          # messages are handled in order: the big one came first
+        assert big not in states
+    finally:
+        tab.close()
 
 
 def test_failure_notice_and_recovery_with_an_infeasible_plan(toy_server):
@@ -403,7 +416,7 @@ def test_pool_cancels_a_superseded_long_plan(monkeypatch):
         pool.shutdown()
 
 
-# -- pure helpers -------------------------------------------------------------------
+# -- pure functions -----------------------------------------------------------------
 
 def test_a_diverged_plan_is_refused(monkeypatch):
     from app.session import plan_problem
@@ -470,7 +483,7 @@ def test_package_mesh_paths_resolve_beside_the_urdf(tmp_path):
 
 def test_shared_mode_drives_one_session_from_every_tab(monkeypatch):
     _toy_planner.install(monkeypatch)
-    designer = start_server(robot="mk3", planner="toy", port=0, shared=True)
+    designer = start_server(robot="mk3", planner="toy", port=0, shared=True, processes=False)
     try:
         (session,) = designer.sessions.values()
         assert session.shared
@@ -496,3 +509,50 @@ def test_share_addresses_name_this_machine():
     urls = share_addresses(8123)
     assert all(u.startswith("http://") and u.endswith(":8123") for u in urls)
     assert "http://0.0.0.0:8123" not in urls
+
+
+def test_playback_clock_loops_or_stops_at_the_end():
+    from app.playback import Playback
+
+    pb = Playback(duration=2.0, playing=True, speed=0.5, loop=True)
+    pb.advance(3.0)                              # 1.5 s of plan time
+    assert pb.time == pytest.approx(1.5) and pb.playing
+    pb.advance(2.0)                              # 1.0 s more: wraps to 0.5
+    assert pb.time == pytest.approx(0.5)
+    pb.loop = False
+    pb.advance(10.0)
+    assert pb.time == pytest.approx(2.0) and not pb.playing
+    assert not pb.advance(1.0)                   # stopped: the clock stays
+
+
+def test_help_pages_explain_the_papers_equations():
+    from app.resources import help_topics
+
+    pages = help_topics()
+    assert len(pages) >= 5
+    text = "\n".join(pages.values())
+    for needle in ("Eq. 1", "Eqs. 7–8", "Eq. 17", "Eq. 18", "Eq. 21", "Eqs. 29–33", "Eqs. 34–40", "σ", "ΔH"):
+        assert needle in text, needle
+
+
+def test_a_child_process_plans_the_same_walk_and_returns_its_errors():
+    _need("sway")
+    from app.plan_process import PlannerProcess
+    from planners import plan as plan_here
+    from planners.errors import ParamError
+
+    robot = load_robot("mk3")
+    child = PlannerProcess()
+    try:
+        values = {"n_steps": 4, "iterations": 3}
+        progress: list = []
+        there = child.plan(robot, "sway", values, on_progress=progress.append)
+        here = plan_here(robot, "sway", values)
+        assert np.allclose(there.zmp, here.zmp) and np.allclose(there.q, here.q)
+        assert there.params == here.params and progress and progress[-1].fraction <= 1.0
+        with pytest.raises(ParamError, match="step_length"):
+            child.plan(robot, "sway", {"step_length": 3.0})
+        assert child.alive()
+    finally:
+        child.stop()
+    assert not child.alive()

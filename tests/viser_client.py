@@ -84,6 +84,17 @@ class FakeTab:
         """Edit the input labelled ``label`` as a browser would (a GuiUpdateMessage)."""
         self._send(_messages.GuiUpdateMessage(self.wait_for_label(label), {"value": value}))
 
+    def start_upload(self, label: str, filename: str, size_bytes: int, part_count: int = 1) -> str:
+        """Announce an upload to the upload button labelled ``label`` (no part sent); returns the transfer id."""
+        import uuid
+
+        transfer = str(uuid.uuid4())
+        self._send(_messages.FileTransferStartUpload(source_component_uuid=self.wait_for_label(label),
+                                                      transfer_uuid=transfer, filename=filename,
+                                                      mime_type="application/json", part_count=part_count,
+                                                      size_bytes=size_bytes))
+        return transfer
+
     def close(self) -> None:
         try:
             self._ws.close()
