@@ -10,7 +10,7 @@ from typing import Any
 
 #: (metric key, label, unit shown, factor from the stored SI value, digits)
 METRICS: tuple[tuple[str, str, str, float, int], ...] = (
-    ("energy_J", "Mechanical energy ∫|τ·q̇|, whole walk", "J", 1.0, 2),
+    ("energy_J", "Mechanical energy (∫ abs(τ·q̇) dt), whole walk", "J", 1.0, 2),
     ("energy_cycle_J", "Mechanical energy per cycle (2 steps)", "J", 1.0, 2),
     ("electrical_energy_J", "Electrical energy (with Joule heat), whole walk", "J", 1.0, 1),
     ("electrical_energy_cycle_J", "Electrical energy per cycle (Kurazume Table I)", "J", 1.0, 1),

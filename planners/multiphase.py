@@ -2,37 +2,47 @@
 
 Each step has four phases (Fig. 18); the robot is the single-link pendulum
 of Fig. 19 about its sole centre and its toe edge, linearised on the robot
-itself (:mod:`planners.pivot_pendulum`):
+itself at the transition posture (:mod:`planners.pivot_pendulum`):
 
 * **II, sole support** — the support sole flat, its ankle free: the support
   leg turns as one link (knee flexed by ``knee_bend``, trunk upright) from
   the state the double support produced to the transition state
-  (θ_sf, θ̇_sf), the ZMP — the quantity controlled in this phase — moving
-  along a smooth profile that arrives just behind the toe edge;
-* **III, toe support** — the support ankle locks (over a few hundredths of a
-  second, the inelastic collision of Eq. 35 spread so that positions stay
-  continuous and accelerations bounded, see :mod:`planners.pivot_pendulum`)
-  and the robot falls forward about its toe edge, heel rising: the ZMP is on
-  the toe edge throughout, so the swing foot may be re-aimed freely: a step
-  length changed in the middle of this phase (``step_length_change`` at step
-  ``change_step``, Fig. 26: 60 → 80 mm) re-plans the swing path from its
-  current position and speed, and the following steps keep the new length;
+  (θ_sf, θ̇_sf), the ZMP — the quantity controlled in this phase (Sec. 3.7,
+  item 4) — moving along a smooth profile that arrives 2 mm behind the toe
+  edge.  At the transition the centre of mass is ``transition_offset`` of
+  the way from the ankle to the toe, the swing leg reaching ahead;
+* **III, toe support** — the support ankle locks, over ``LOCK_TIME`` at
+  constant deceleration: the inelastic collision of Eq. 35 spread so that
+  the joint positions stay continuous and the accelerations bounded — the
+  robot's angular momentum about the toe edge changes across the lock only
+  by the gravity impulse, which as the lock shortens is Eq. 35 for the whole
+  robot (``info["collision"]``).  The robot then falls forward about its toe
+  edge, heel rising, with the multi-body ZMP on the edge (``TOE_INSET``
+  behind it: a real edge is a narrow patch); so the swing foot may be
+  re-aimed freely: a step length changed in the middle of this phase
+  (``step_length_change`` at step ``change_step``, Fig. 26: 60 → 80 mm)
+  re-plans the swing path from its current position and speed, and the
+  following steps keep the new length;
 * **IV, shock absorbing** and **I, accelerating** — one double support (the
   rear sole still on its toe, the front one flat), the waist moving as the
   single-link pendulum on the hull of the feet with its length varied to
   give the next sole support its state (:mod:`planners.hull_pendulum`):
   along the walk it leaves the divergent component of motion that the next
   sole phase's pendulum needs for its ZMP profile.  The walk starts with an
-  accelerating double support (feet side by side) that gives the first sole
-  phase the same start, and the last step stops on its sole.
+  accelerating double support (feet side by side, the legs leaning forward)
+  that gives the first sole phase its start, and the last step stops on its
+  sole.
 
-The model leaves out the swing leg and the lateral sway; the walk is
-therefore planned in passes: the multi-body ZMP of each pass (the stencil of
-:func:`robots.zmp.multibody_zmp`, as the evaluation uses) minus the design
-ZMP is fed to the next pass's sole and toe phases as a disturbance to
-compensate, until the multi-body ZMP is within ``ZMP_TOLERANCE`` of the
-design wherever that lies near the sole's edge (``Motion.history`` lists the
-largest deviation per pass).  Phase durations are whole numbers of samples.
+The models leave out the swing leg, the lateral sway and the geometry beyond
+the linearisation; the walk is therefore planned in passes.  The multi-body
+ZMP of each pass (:func:`robots.zmp.multibody_zmp`, the stencil the
+evaluation uses) minus the design ZMP is, in the sole phases, a disturbance
+that the next pass's pendulum compensates, and in the toe phases corrects
+the sole pitch β sample by sample (:func:`_toe_step`); the passes end when
+the toe phases' multi-body ZMP is within ``ZMP_TOLERANCE`` of the design
+(``Motion.history``: the largest deviation from the design ZMP per pass;
+two passes for the defaults).  Phase durations are whole numbers of samples
+(``info["phase_durations_s"]``).
 
 Angular momentum (Eqs. 34–40)
 -----------------------------
@@ -47,19 +57,27 @@ at the transition (Eq. 37: θ_sf = atan((z_g tan θ_ti + d)/(z_g − h))),
   L_s cos²(θ_sf − θ_ti) ≤ L_t (Eq. 39), else θ̇_sf < √(g L_t)/(L_s cos(θ_sf −
   θ_ti)) (Eq. 40, printed with θ̇_t; it bounds the sole-phase rate θ̇_s).
 
-The angular momentum about the ankle is H = M_m L_s² θ̇_s.  Each step's
-θ̇_sf is placed at ``momentum_ratio`` between the bounds; ``info["steps"]``
-and the series ``angular_momentum`` / ``angular_momentum_low`` /
-``angular_momentum_high`` give the single-link model's momentum of the
-planned centre of mass (about the ankle, about the toe in the toe phase)
-and the bounds, and ``angular_momentum_measured`` the whole robot's angular
-momentum about the support ankle (pinocchio's centroidal momentum of the
-planned motion) at each transition.  ``info["collision"]`` compares the toe
-rate after the lock with Eq. 35.  The sole pitch of the toe phase is in the
-series ``<side>_sole_pitch`` (positive: heel up); the feet rows stay the
-sole centre x y z and yaw.  ``turn`` turns the walk by the coordinate
-transformation of the footsteps (Kurazume Sec. II-A,
-:func:`planners.pendulum_gait.next_print`).
+The angular momentum about the ankle is H = M_m L_s² θ̇_s.  "The angular
+velocity is determined in such a way that the desired motion is realised":
+each step's θ̇_sf is the one with which a step of its stride repeats itself
+at ``step_period`` (:func:`planners.pivot_pendulum.periodic_transition_rate`);
+it must lie between the bounds, at least ``momentum_ratio`` of the way up
+from the lower one — else :class:`InfeasiblePlanError` says how to mend it.
+``info["steps"]`` and the series ``angular_momentum`` /
+``angular_momentum_low`` / ``angular_momentum_high`` give the single-link
+model's momentum of the planned centre of mass (about the ankle, about the
+toe in the toe phase) and the bounds, and ``angular_momentum_measured`` the
+whole robot's angular momentum about the support ankle (pinocchio's
+centroidal momentum of the planned motion) at each transition.  The sole
+pitch of the toe phase is in the series ``<side>_sole_pitch`` (positive:
+heel up); the feet rows stay the sole centre x y z and yaw.  ``zmp_ref`` is
+the design ZMP in single support (along the foot; across it the planned
+centre of mass's) and the single-mass ZMP in double support.
+
+``turn`` turns the walk by the coordinate transformation of the footsteps
+(Kurazume Sec. II-A, :func:`planners.pendulum_gait.next_print`): each
+footprint but the closing one turns by ``turn``; the double supports run in
+the mean heading of their feet (:func:`planners.hull_pendulum.frame_shift`).
 """
 from __future__ import annotations
 
@@ -99,7 +117,7 @@ PARAMS: tuple[Param, ...] = (
           "fraction of the single support spent on the sole before the ankle locks (Fig. 26: 0.45 s)"),
     Param("transition_offset", "Transition point", 0.9, 0.3, 0.98, 0.01, "",
           "centre of mass ahead of the support ankle at the transition, as a fraction of the ankle–toe distance"),
-    Param("momentum_ratio", "Momentum", 0.02, 0.0, 0.95, 0.01, "",
+    Param("momentum_ratio", "Momentum", 0.0, 0.0, 0.95, 0.01, "",
           "least angular momentum at the transition, as a fraction from the lower (Eq. 36) to the upper bound "
           "(Eqs. 39–40); the walk's own momentum (the one that repeats the step) is taken when it is larger"),
     Param("apex_energy", "E_m", 0.0, 0.0, 0.2, 0.005, "J", "energy left at the top of the toe pendulum (Eq. 34)"),

@@ -32,6 +32,17 @@ other planners.  In double support both soles are fixed and the legs come
 from inverse kinematics (:func:`robots.ik.whole_body_ik`) for a given waist
 pose — the closed-chain constraint of Furuta Sec. 3.6.
 
+The inverse, reading a standing leg's link angles from the waist, is closed
+form too (:func:`support_link_angles`); :func:`turn_leg` re-expresses a
+leg in a turned frame (the swing leg of a turning walk keeps the models'
+posture in the world).  Shared by the four strategies: the phases of a walk
+(:func:`step_phases`), its footprints (:class:`FootLog`, and
+:func:`next_print`, Kurazume Sec. II-A's coordinate transformation of the
+footsteps when the walk turns, :func:`turning_yaws`), and
+:class:`WalkJoints`, which turns the pieces of a whole walk into waist
+poses and joints with one batched forward-kinematics call and one inverse-
+kinematics call per leg (and one for all the double supports).
+
 Lengths [m], angles [rad], arrays batched over N frames.
 """
 from __future__ import annotations

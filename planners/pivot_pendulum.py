@@ -44,11 +44,14 @@ positions stay continuous and accelerations bounded (θ̇_sf/lock).
 What the model leaves out
 -------------------------
 The swing leg's motion, the lateral sway and the geometry beyond the
-linearisation move the multi-body ZMP away from the model's.  Both phases
-take a measured disturbance ``d(t)`` (the multi-body ZMP of a previous plan
-minus the model's) and compensate it: the sole phase's pendulum is driven
-by ``z − d`` and the toe phase's by the toe edge minus ``d``, so that the
-next plan's multi-body ZMP follows the design (:func:`forced_response`).
+linearisation move the multi-body ZMP away from the model's.  The sole
+phase takes a measured disturbance ``d(t)`` (the multi-body ZMP of a
+previous plan minus the model's) and compensates it — its pendulum is
+driven by ``z − d`` (:func:`forced_response`) — so that the next plan's
+multi-body ZMP follows the design profile; the toe phase is corrected by the
+planner on the samples themselves (:func:`planners.multiphase._toe_step`).
+:func:`periodic_transition_rate` finds the transition rate with which a step
+repeats itself, the walk's own angular momentum.
 
 Lengths [m], angles [rad], times [s].
 """

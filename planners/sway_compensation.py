@@ -234,8 +234,10 @@ class _Chain:
     """Least squares with equality constraints over consecutive segments (7 unknowns each).
 
     Values are affine in the unknowns ``z``: ``value = row · z + offset``.
-    Equalities are kept as rows; the objective is accumulated as its normal
-    matrix ``H`` and vector ``g`` (minimise ½ zᵀHz − gᵀz).
+    Equalities are kept as blocks of rows; the objective is accumulated as
+    its normal matrix ``H`` and vector ``g`` (minimise ½ zᵀHz − gᵀz).  The
+    conditions of all segments are assembled as arrays, segment by segment
+    in one batch.
     """
 
     def __init__(self, specs: list[_Spec], A: float, scale: float):
@@ -244,69 +246,109 @@ class _Chain:
         self.w = 1.0 / math.sqrt(A)
         self.n = 7 * len(specs)
         self.scale = scale  # length that converts s into metres for the objective
-        self.eq_rows: list[np.ndarray] = []
-        self.eq_rhs: list[float] = []
+        self.T = np.array([sp.T for sp in specs], dtype=float)
+        self.pa = np.array([sp.a for sp in specs], dtype=float).reshape(-1, 2)
+        self.d = np.array([sp.b for sp in specs], dtype=float).reshape(-1, 2) - self.pa
+        self.eq_rows: list[np.ndarray] = []      # blocks (k, n)
+        self.eq_rhs: list[np.ndarray] = []       # blocks (k,)
         self.H = np.zeros((self.n, self.n))
         self.g = np.zeros(self.n)
         self.in_rows: list[np.ndarray] = []
-        self.in_rhs: list[float] = []
-        self.in_seg: list[int] = []
+        self.in_rhs: list[np.ndarray] = []
+        self.in_seg: list[np.ndarray] = []
+
+    def states(self, js: np.ndarray, taus: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Rows (M, 4, n) and offsets (M, 4) of (u, u̇, y, ẏ) at local times ``taus`` of segments ``js``."""
+        js = np.asarray(js, dtype=int)
+        taus = np.asarray(taus, dtype=float)
+        m = np.arange(js.size)
+        w, A = self.w, self.A
+        e1 = np.exp(w * (taus - self.T[js]))
+        e2 = np.exp(-w * taus)
+        k = 7 * js
+        rows = np.zeros((js.size, 4, self.n))
+        off = np.zeros((js.size, 4))
+        for i, (c1, c2) in enumerate(((0, 1), (2, 3))):
+            d = self.d[js, i]
+            r, v = 2 * i, 2 * i + 1
+            rows[m, r, k + c1] = e1
+            rows[m, r, k + c2] = e2
+            rows[m, r, k + 4] = d
+            rows[m, r, k + 5] = d * taus
+            rows[m, r, k + 6] = d * (taus * taus + 2 * A)
+            off[:, r] = self.pa[js, i]
+            rows[m, v, k + c1] = w * e1
+            rows[m, v, k + c2] = -w * e2
+            rows[m, v, k + 5] = d
+            rows[m, v, k + 6] = 2 * d * taus
+        return rows, off
 
     def state(self, j: int, tau: float) -> tuple[np.ndarray, np.ndarray]:
         """Rows (4, n) and offsets (4,) of (u, u̇, y, ẏ) at local time τ of segment j."""
-        sp = self.specs[j]
-        w, A, T = self.w, self.A, sp.T
-        e1, e2 = math.exp(w * (tau - T)), math.exp(-w * tau)
-        rows = np.zeros((4, self.n))
-        off = np.zeros(4)
-        k = 7 * j
-        for i, (c1, c2) in enumerate(((0, 1), (2, 3))):
-            d = sp.b[i] - sp.a[i]
-            rows[2 * i, k + c1] = e1
-            rows[2 * i, k + c2] = e2
-            rows[2 * i, k + 4:k + 7] = (d, d * tau, d * (tau * tau + 2 * A))
-            off[2 * i] = sp.a[i]
-            rows[2 * i + 1, k + c1] = w * e1
-            rows[2 * i + 1, k + c2] = -w * e2
-            rows[2 * i + 1, k + 5:k + 7] = (d, 2 * d * tau)
-        return rows, off
+        rows, off = self.states(np.array([j]), np.array([tau]))
+        return rows[0], off[0]
+
+    def s_rows(self, js: np.ndarray, taus: np.ndarray, order: int = 0) -> np.ndarray:
+        """Rows (M, n) of the line parameter s(τ) (``order`` 0) or its rate ṡ(τ) (1) of segments ``js``."""
+        js = np.asarray(js, dtype=int)
+        taus = np.asarray(taus, dtype=float)
+        m = np.arange(js.size)
+        rows = np.zeros((js.size, self.n))
+        k = 7 * js
+        if order == 0:
+            rows[m, k + 4] = 1.0
+            rows[m, k + 5] = taus
+            rows[m, k + 6] = taus * taus
+        else:
+            rows[m, k + 5] = 1.0
+            rows[m, k + 6] = 2.0 * taus
+        return rows
 
     def s_row(self, j: int, tau: float) -> np.ndarray:
         """Row of the line parameter s(τ) of segment j (ZMP = a + s (b − a))."""
-        r = np.zeros(self.n)
-        r[7 * j + 4:7 * j + 7] = (1.0, tau, tau * tau)
-        return r
+        return self.s_rows(np.array([j]), np.array([tau]))[0]
+
+    def sdot_row(self, j: int, tau: float) -> np.ndarray:
+        return self.s_rows(np.array([j]), np.array([tau]), order=1)[0]
 
     def zmp(self, j: int, tau: float) -> tuple[np.ndarray, np.ndarray]:
-        sp = self.specs[j]
-        r = self.s_row(j, tau)
-        d = np.subtract(sp.b, sp.a)
-        return np.outer(d, r), np.array(sp.a, dtype=float)
+        return np.outer(self.d[j], self.s_row(j, tau)), self.pa[j].copy()
 
     def eq(self, rows: np.ndarray, off: np.ndarray, value: np.ndarray) -> None:
-        for r, o, v in zip(np.atleast_2d(rows), np.atleast_1d(off), np.atleast_1d(value)):
-            if np.any(r != 0.0):
-                self.eq_rows.append(r)
-                self.eq_rhs.append(float(v - o))
+        """Equalities ``rows · z + off = value`` (rows that are all zero are dropped)."""
+        rows = np.atleast_2d(rows)
+        rhs = np.broadcast_to(np.atleast_1d(value) - np.atleast_1d(off), (rows.shape[0],))
+        keep = np.any(rows != 0.0, axis=1)
+        self.eq_rows.append(rows[keep])
+        self.eq_rhs.append(np.asarray(rhs[keep], dtype=float))
 
-    def le(self, row: np.ndarray, bound: float, segment: int) -> None:
-        """Inequality ``row · z ≤ bound`` on the unknowns of ``segment``."""
-        self.in_rows.append(row)
-        self.in_rhs.append(float(bound))
-        self.in_seg.append(segment)
+    def le(self, rows: np.ndarray, bounds: np.ndarray, segments: np.ndarray) -> None:
+        """Inequalities ``rows · z ≤ bounds`` (rows (k, n)), each on the unknowns of its segment."""
+        self.in_rows.append(np.atleast_2d(rows))
+        self.in_rhs.append(np.atleast_1d(np.asarray(bounds, dtype=float)))
+        self.in_seg.append(np.atleast_1d(np.asarray(segments, dtype=int)))
 
     def add_limits(self, points: int = 6) -> None:
         """``limits[0] ≤ s(τ) ≤ limits[1]`` at ``points`` times of every segment that has limits."""
+        js, taus, lo, hi = [], [], [], []
         for j, sp in enumerate(self.specs):
             if sp.limits is None:
                 continue
             # τ = 0 is the previous segment's end (the ZMP is continuous); it is checked again where
             # a single support begins, whose limits are the narrower ones
             fresh = j == 0 or (sp.phase == "single" and self.specs[j - 1].phase != "single")
-            for tau in np.linspace(0.0, sp.T, points)[(0 if fresh else 1):]:
-                r = self.s_row(j, float(tau))
-                self.le(r, sp.limits[1], j)
-                self.le(-r, -sp.limits[0], j)
+            t = np.linspace(0.0, sp.T, points)[(0 if fresh else 1):]
+            js.append(np.full(t.size, j))
+            taus.append(t)
+            lo.append(np.full(t.size, sp.limits[0]))
+            hi.append(np.full(t.size, sp.limits[1]))
+        if not js:
+            return
+        j_all = np.concatenate(js)
+        r = self.s_rows(j_all, np.concatenate(taus))
+        # interleaved: s ≤ hi, then −s ≤ −lo, at each time
+        self.le(np.stack([r, -r], axis=1).reshape(-1, self.n),
+                np.stack([np.concatenate(hi), -np.concatenate(lo)], axis=1).ravel(), np.repeat(j_all, 2))
 
     def ob(self, rows: np.ndarray, off: np.ndarray, value: np.ndarray, weight: float) -> None:
         rows = np.atleast_2d(rows)
@@ -314,43 +356,49 @@ class _Chain:
         self.H += weight * rows.T @ rows
         self.g += weight * rows.T @ resid
 
-    def sdot_row(self, j: int, tau: float) -> np.ndarray:
-        r = np.zeros(self.n)
-        r[7 * j + 5:7 * j + 7] = (1.0, 2.0 * tau)
-        return r
-
     def build_common(self, step_period: float, step_length: float = 1.0) -> None:
         """Continuity (COG C¹, ZMP C⁰) between segments, ZMP tracking and smoothness.
 
         ``step_length`` [m] converts u into metres for the ZMP-velocity penalty.
         """
-        for j in range(len(self.specs) - 1):
-            a, b = self.specs[j], self.specs[j + 1]
-            r0, o0 = self.state(j, a.T)
-            r1, o1 = self.state(j + 1, 0.0)
-            self.eq(r0 - r1, o0 - o1, np.zeros(4))
-            if a.a == b.a and a.b == b.b:   # same line: one condition on s
-                self.eq(self.s_row(j, a.T) - self.s_row(j + 1, 0.0), np.zeros(1), np.zeros(1))
-            else:
-                z0, p0 = self.zmp(j, a.T)
-                z1, p1 = self.zmp(j + 1, 0.0)
-                self.eq(z0 - z1, p0 - p1, np.zeros(2))
-            # ZMP velocity [m/s] on both sides of the junction should agree (a soft condition)
-            da = np.array([step_length * (a.b[0] - a.a[0]), a.b[1] - a.a[1]])
-            db = np.array([step_length * (b.b[0] - b.a[0]), b.b[1] - b.a[1]])
-            rows = np.outer(da, self.sdot_row(j, a.T)) - np.outer(db, self.sdot_row(j + 1, 0.0))
-            self.ob(rows, np.zeros(2), np.zeros(2), W_KINK * step_period ** 3)
+        S = len(self.specs)
+        J = S - 1
+        if J > 0:
+            jj = np.arange(J)
+            r0, o0 = self.states(jj, self.T[:-1])
+            r1, o1 = self.states(jj + 1, np.zeros(J))
+            s0 = self.s_rows(jj, self.T[:-1])
+            s1 = self.s_rows(jj + 1, np.zeros(J))
+            for j in range(J):
+                a, b = self.specs[j], self.specs[j + 1]
+                self.eq(r0[j] - r1[j], o0[j] - o1[j], np.zeros(4))
+                if a.a == b.a and a.b == b.b:   # same line: one condition on s
+                    self.eq(s0[j] - s1[j], np.zeros(1), np.zeros(1))
+                else:
+                    self.eq(np.outer(self.d[j], s0[j]) - np.outer(self.d[j + 1], s1[j]),
+                            self.pa[j] - self.pa[j + 1], np.zeros(2))
+            # ZMP velocity [m/s] on both sides of a junction should agree (a soft condition): the rows
+            # touch ṡ's coefficients (s1, s2) of the two segments only
+            scale = np.array([step_length, 1.0])
+            da, db = self.d[:-1] * scale, self.d[1:] * scale                  # (J, 2)
+            loc = np.zeros((J, 2, 4))
+            loc[:, :, 0] = da
+            loc[:, :, 1] = da * (2.0 * self.T[:-1])[:, None]
+            loc[:, :, 2] = -db
+            cols = np.stack([7 * jj + 5, 7 * jj + 6, 7 * jj + 12, 7 * jj + 13], axis=1)
+            block = (W_KINK * step_period ** 3) * np.einsum("jri,jrk->jik", loc, loc)
+            np.add.at(self.H, (cols[:, :, None], cols[:, None, :]), block)
         L2 = self.scale ** 2
-        for j, sp in enumerate(self.specs):
-            k = 7 * j
-            wph = (1.0 if sp.phase == "single" else W_DOUBLE) * L2
-            taus = 0.5 * sp.T * (_GAUSS_X + 1.0)
-            wq = 0.5 * sp.T * _GAUSS_W * wph
-            V = np.stack([np.ones_like(taus), taus, taus * taus], axis=1)
-            target = sp.nominal[0] + sp.nominal[1] * taus
-            self.H[k + 4:k + 7, k + 4:k + 7] += V.T @ (wq[:, None] * V)
-            self.g[k + 4:k + 7] += V.T @ (wq * target)
-            self.H[k + 6, k + 6] += 4.0 * L2 * W_CURVE * step_period ** 4 * sp.T
+        wph = np.array([1.0 if sp.phase == "single" else W_DOUBLE for sp in self.specs]) * L2
+        taus = 0.5 * self.T[:, None] * (_GAUSS_X + 1.0)                      # (S, 6)
+        wq = 0.5 * self.T[:, None] * _GAUSS_W * wph[:, None]
+        V = np.stack([np.ones_like(taus), taus, taus * taus], axis=2)        # (S, 6, 3)
+        nominal = np.array([sp.nominal for sp in self.specs], dtype=float).reshape(-1, 2)
+        target = nominal[:, :1] + nominal[:, 1:] * taus
+        idx = 7 * np.arange(S)[:, None] + np.arange(4, 7)                     # (S, 3)
+        self.H[idx[:, :, None], idx[:, None, :]] += np.einsum("sg,sgi,sgk->sik", wq, V, V)
+        self.g[idx] += np.einsum("sg,sgi,sg->si", wq, V, target)
+        self.H[idx[:, 2], idx[:, 2]] += 4.0 * L2 * W_CURVE * step_period ** 4 * self.T
 
     def _kkt(self, C: np.ndarray, d: np.ndarray) -> np.ndarray | None:
         n, m = self.n, C.shape[0]
@@ -380,8 +428,8 @@ class _Chain:
         violated.  Returns ``(z, feasible)``; when the inequalities cannot be
         met together with the equalities, ``z`` meets the equalities only.
         """
-        C = np.array(self.eq_rows)
-        d = np.array(self.eq_rhs)
+        C = np.concatenate(self.eq_rows) if self.eq_rows else np.zeros((0, self.n))
+        d = np.concatenate(self.eq_rhs) if self.eq_rhs else np.zeros(0)
         sol = self._kkt(C, d)
         if sol is None:
             sol = scipy.linalg.lstsq(np.block([[self.H, C.T], [C, np.zeros((C.shape[0], C.shape[0]))]]),
@@ -390,9 +438,9 @@ class _Chain:
         base = sol[:self.n]
         if not self.in_rows:
             return base, True
-        G = np.array(self.in_rows)
-        h = np.array(self.in_rhs)
-        per_seg = np.array(self.in_seg)
+        G = np.concatenate(self.in_rows)
+        h = np.concatenate(self.in_rhs)
+        per_seg = np.concatenate(self.in_seg)
         active: list[int] = []
         z = base
         tol = 1e-9
