@@ -50,8 +50,8 @@ from . import lateral as la
 from .cubic import cubic, quintic
 from .errors import InfeasiblePlanError
 from .pendulum_gait import (
-    Footprint, LegLayout, Segment, base_on_support, crouch_angles, hip_distance, leg_layout, print_frame, side_sign,
-    single_support_joints, sole_in_waist, sole_pose, support_link_angles,
+    Footprint, LegLayout, Segment, base_on_support, crouch_angles, double_support_joints, hip_distance, leg_layout,
+    print_frame, side_sign, single_support_joints, sole_in_waist, sole_pose, support_link_angles,
 )
 
 
@@ -353,7 +353,7 @@ class DoubleSupport:
         ang = support_link_angles(self.robot, self.sw, pos, self.yaw, self.front_xy, self.front.yaw)
         if ang is None:
             b = base_pose(pos, yaw=np.full(pos.shape[0], self.yaw))
-            q, _ = _legs_by_ik(self.robot, b, self.soles(b.shape[0]))
+            q, _ = double_support_joints(self.robot, b, self.soles(b.shape[0]))
             ang = joint_link_angles(self.legs[self.sw], self.sw, q)
         th1, th2, phi = ang
         along = (pos[:, :2] - self.front_xy) @ self.fwd[:2]
@@ -448,13 +448,6 @@ class DoubleSupport:
         zy = tr["y"] - com_h * tr["ay"] / g
         return (self.mid[None, :] + zx[:, None] * self.fwd[None, :2]
                 - side_sign(self.sup) * zy[:, None] * self.lft[None, :2])
-
-
-def _legs_by_ik(robot: Any, base: np.ndarray, soles: dict[str, tuple[np.ndarray, np.ndarray]]):
-    from robots.ik import whole_body_ik
-    from robots.rotations import matrix_yaw
-    feet = {s: np.column_stack([p, matrix_yaw(R)]) for s, (R, p) in soles.items()}
-    return whole_body_ik(robot, base, feet, sole_rot={s: R for s, (R, _) in soles.items()})
 
 
 def joint_link_angles(layout: LegLayout, side: str, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -237,7 +237,7 @@ class _Setup:
         self.t, self.idx, self.boundary = phase_samples(self.phases, dt)
         self.first = "left"
         self.sides = [self.first if k % 2 == 0 else other(self.first) for k in range(n)]
-        self._starts: dict[tuple[bool, bool], tuple[float, float]] = {}
+        self._starts: dict[tuple[bool, bool, float], tuple[float, float]] = {}
         self._start, self._stops, self._toe, self._first_zmp = None, {}, {}, None
 
     def rate_for(self, stride: float) -> float:
@@ -277,12 +277,15 @@ class _Setup:
 
     def sole_start(self, last: bool, first: bool = False, rate: float | None = None) -> tuple[float, float]:
         """(u, u̇) a sole phase should start from to follow its design profile exactly (:func:`lipm_start`)."""
-        key = (last, first, rate)
+        key = (last, first, self.rate_sf if rate is None else rate)
         if key not in self._starts:
             T, end, z0, z1 = self.sole_plan(last, first, rate)
-            pv = self.pv
-            self._starts[key] = pp.lipm_start(pv.omega_sole2, T, (float(pv.u(end[0])), pv.x_psi * end[1]), z0, z1)
+            self._starts[key] = self._lipm_start(T, end, z0, z1)
         return self._starts[key]
+
+    def _lipm_start(self, T: float, end: tuple[float, float], z0: float, z1: float) -> tuple[float, float]:
+        pv = self.pv
+        return pp.lipm_start(pv.omega_sole2, T, (float(pv.u(end[0])), pv.x_psi * end[1]), z0, z1)
 
     def first_zmp(self) -> float:
         """Where the first sole phase's ZMP starts [m ahead of the sole centre]: half-way to the heel, or further
@@ -291,25 +294,23 @@ class _Setup:
             pv = self.pv_start
             u_rest = float(pv.u(0.0))
             tau = np.linspace(0.0, self.T_end, 41)
+            end = (self.psi_sf, self.rate_sf)
             best = None
             for share in (0.5, 0.65, 0.8, 0.35, 0.2):
-                self._first_zmp = -share * self.toe
-                self._starts.pop((self.n == 1, True, None), None)
-                u_a, v_a = self.sole_start(self.n == 1, first=True)
+                u_a, v_a = self._lipm_start(self.T_sole, end, -share * self.toe, self.toe - SOLE_END_INSET)
                 psi_a, dpsi_a = float(self.pv.psi(u_a)), v_a / self.pv.x_psi
                 _, _, z = pp.lipm_two_point(pv.omega_sole2, self.T_end, (u_rest, 0.0),
                                             (float(pv.u(psi_a)), pv.x_psi * dpsi_a), u_rest, pp.rest_profile(self.T_end), tau)
                 peak = float(np.abs(z).max())
                 if best is None or peak < best[1]:
-                    best = (self._first_zmp, peak)
+                    best = (-share * self.toe, peak)
                 if peak < 0.8 * self.toe:
                     break
-            self._first_zmp = best[0]
-            self._starts.pop((self.n == 1, True, None), None)
             if best[1] > 1.5 * self.toe:
                 raise InfeasiblePlanError(
                     f"starting from standing, the first step would need the ZMP {best[1] * 1000:.0f} mm from the sole "
                     f"centres, beyond the feet ({self.toe * 1000:.0f} mm); shorten the step or lengthen the period")
+            self._first_zmp = best[0]
         return self._first_zmp
 
     def toe_motion(self, tl: np.ndarray, rate: float) -> dict[str, np.ndarray]:

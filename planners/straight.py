@@ -55,7 +55,6 @@ import numpy as np
 
 from robots.ik import leg_geometry, leg_ik, whole_body_ik
 from robots.indices import knee_angle_deg, knee_stretch_index, knee_torque_index
-from robots.kinematics import kinematic_tree
 from robots.rotations import quat_to_matrix, yaw_matrix
 from robots.zmp import zmp_and_com
 
@@ -74,7 +73,6 @@ STANCE_KNEE_MIN_DEG = 2.0  # the waist stays low enough that a standing knee kee
 KNEE_STRAIGHT_DEG = 2.5   # a knee within this of 180° counts as straight (no reach to spare) [deg]
 SWING_KNEE_MIN_DEG = 10.0  # ... and a swinging knee this much (a swing leg is never stretched)
 PROBES = 8                # candidate directions on the circle of Fig. 6
-REACH_MARGIN = 1e-6       # [m] a hip this far beyond the stretched leg leaves the sole short, unsolved
 
 STRAIGHT_PARAMS: tuple[Param, ...] = (
     Param("delta_h", "ΔH", 0.001, 0.0, 0.02, 0.0005, "m",
@@ -265,22 +263,6 @@ def reach_heights(robot: Any, base: np.ndarray, feet: dict[str, np.ndarray], sup
 # ---------------------------------------------------------------------------
 # ΔP_min (Fig. 6).
 
-def _beyond_reach(robot: Any, side: str, base: np.ndarray, feet: np.ndarray) -> np.ndarray:
-    """(N,) True where the hip centre lies more than ``REACH_MARGIN`` beyond the stretched leg from its ankle.
-
-    The analytic leg IK reports exactly this distance as the shortfall (Eq. 21's
-    case), so :func:`candidate_index` need not solve such a frame.  All False
-    for a leg solved numerically (a five-joint leg may reach past it by
-    tilting the foot) or whose root is not the waist.
-    """
-    geo = leg_geometry(robot, side)
-    tree = kinematic_tree(robot)
-    if not geo.analytic or geo.root_id != 1 or not tree.place_identity[1] or tree.place_p[1].any():
-        return np.zeros(base.shape[0], dtype=bool)
-    hip, ankle = _leg_points(robot, side, base, feet)
-    return np.linalg.norm(hip - ankle, axis=1) > geo.reach_max + REACH_MARGIN
-
-
 def candidate_index(robot: Any, state: WalkState, feet: dict[str, np.ndarray], zmp_ref: np.ndarray,
                     moves: list[np.ndarray], leg: np.ndarray, mask: np.ndarray, *, index: str,
                     dt: float) -> np.ndarray:
@@ -290,9 +272,8 @@ def candidate_index(robot: Any, state: WalkState, feet: dict[str, np.ndarray], z
     (N,)`` is solved again for the moved waist (``robots.ik.leg_ik``, started
     from the current joints, all moves in one batch); frames outside ``mask``
     and frames where the leg then falls short of its sole target get +inf.
-    KSI is evaluated on the masked frames only, all moves in one batch (a
-    frame whose hip the move takes beyond the leg's reach is short without
-    solving it); KTI needs each moved trajectory whole (it differentiates it).
+    KSI is evaluated on the masked frames only; KTI needs each moved
+    trajectory whole (it differentiates it).
     """
     n = state.base.shape[0]
     m = len(moves)
@@ -312,17 +293,12 @@ def candidate_index(robot: Any, state: WalkState, feet: dict[str, np.ndarray], z
         q = state.q[idx].copy()
         short = state.shortfall.get(side, np.zeros(n))[idx].copy()
         moved = np.any(mv != 0.0, axis=1)
-        solve = moved.copy()
-        if index == "ksi" and moved.any():
-            far = moved & _beyond_reach(robot, side, base, feet[side][idx])
-            short[far] = np.inf
-            solve &= ~far
-        if solve.any():
+        if moved.any():
             # started from the current joints: the move is small, so the numeric solver needs a few steps only
-            sol = leg_ik(robot, side, base[solve], feet[side][idx[solve], :3], yaw_matrix(feet[side][idx[solve], 3]),
-                         q_init=q[np.ix_(solve, cols)])
-            q[np.ix_(solve, cols)] = sol.q
-            short[solve] = sol.shortfall
+            sol = leg_ik(robot, side, base[moved], feet[side][idx[moved], :3], yaw_matrix(feet[side][idx[moved], 3]),
+                         q_init=q[np.ix_(moved, cols)])
+            q[np.ix_(moved, cols)] = sol.q
+            short[moved] = sol.shortfall
         if index == "kti":
             v = np.concatenate([knee_torque_index(robot, side, base[j * k:(j + 1) * k], q[j * k:(j + 1) * k], dt)
                                 for j in range(m)])

@@ -64,6 +64,8 @@ on the spot, S = 0, still has a progress) and mapped to the world.
 from __future__ import annotations
 
 import math
+import threading
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
@@ -261,26 +263,29 @@ class _Chain:
         """Rows (M, 4, n) and offsets (M, 4) of (u, u̇, y, ẏ) at local times ``taus`` of segments ``js``."""
         js = np.asarray(js, dtype=int)
         taus = np.asarray(taus, dtype=float)
-        m = np.arange(js.size)
         w, A = self.w, self.A
         e1 = np.exp(w * (taus - self.T[js]))
         e2 = np.exp(-w * taus)
-        k = 7 * js
-        rows = np.zeros((js.size, 4, self.n))
-        off = np.zeros((js.size, 4))
+        d = self.d[js]
+        loc = np.zeros((js.size, 4, 7))          # the segment's own 7 columns
         for i, (c1, c2) in enumerate(((0, 1), (2, 3))):
-            d = self.d[js, i]
-            r, v = 2 * i, 2 * i + 1
-            rows[m, r, k + c1] = e1
-            rows[m, r, k + c2] = e2
-            rows[m, r, k + 4] = d
-            rows[m, r, k + 5] = d * taus
-            rows[m, r, k + 6] = d * (taus * taus + 2 * A)
-            off[:, r] = self.pa[js, i]
-            rows[m, v, k + c1] = w * e1
-            rows[m, v, k + c2] = -w * e2
-            rows[m, v, k + 5] = d
-            rows[m, v, k + 6] = 2 * d * taus
+            r, v = loc[:, 2 * i], loc[:, 2 * i + 1]
+            di = d[:, i]
+            r[:, c1] = e1
+            r[:, c2] = e2
+            r[:, 4] = di
+            r[:, 5] = di * taus
+            r[:, 6] = di * (taus * taus + 2 * A)
+            v[:, c1] = w * e1
+            v[:, c2] = -w * e2
+            v[:, 5] = di
+            v[:, 6] = 2 * di * taus
+        rows = np.zeros((js.size, 4, self.n))
+        for m, j in enumerate(js.tolist()):
+            rows[m, :, 7 * j:7 * j + 7] = loc[m]
+        off = np.zeros((js.size, 4))
+        off[:, 0] = self.pa[js, 0]
+        off[:, 2] = self.pa[js, 1]
         return rows, off
 
     def state(self, j: int, tau: float) -> tuple[np.ndarray, np.ndarray]:
@@ -369,14 +374,19 @@ class _Chain:
             r1, o1 = self.states(jj + 1, np.zeros(J))
             s0 = self.s_rows(jj, self.T[:-1])
             s1 = self.s_rows(jj + 1, np.zeros(J))
-            for j in range(J):
-                a, b = self.specs[j], self.specs[j + 1]
-                self.eq(r0[j] - r1[j], o0[j] - o1[j], np.zeros(4))
-                if a.a == b.a and a.b == b.b:   # same line: one condition on s
-                    self.eq(s0[j] - s1[j], np.zeros(1), np.zeros(1))
-                else:
-                    self.eq(np.outer(self.d[j], s0[j]) - np.outer(self.d[j + 1], s1[j]),
-                            self.pa[j] - self.pa[j + 1], np.zeros(2))
+            # per junction: the COG state (4 rows), then the ZMP (2 rows), or s alone on the same line (1 row)
+            same = np.array([a.a == b.a and a.b == b.b for a, b in zip(self.specs[:-1], self.specs[1:])])
+            rows = np.zeros((J, 6, self.n))
+            rhs = np.zeros((J, 6))
+            rows[:, :4] = r0 - r1
+            rhs[:, :4] = o1 - o0
+            zr = self.d[:-1, :, None] * s0[:, None, :] - self.d[1:, :, None] * s1[:, None, :]
+            rows[:, 4:] = np.where(same[:, None, None], 0.0, zr)
+            rows[same, 4] = (s0 - s1)[same]
+            rhs[:, 4:] = np.where(same[:, None], 0.0, self.pa[1:] - self.pa[:-1])
+            valid = np.ones((J, 6), dtype=bool)
+            valid[same, 5] = False
+            self.eq(rows[valid], np.zeros(int(valid.sum())), rhs[valid])
             # ZMP velocity [m/s] on both sides of a junction should agree (a soft condition): the rows
             # touch ṡ's coefficients (s1, s2) of the two segments only
             scale = np.array([step_length, 1.0])
@@ -530,6 +540,49 @@ def _periodic_state(fs: Footsteps, k: int, W: float, vb: float) -> np.ndarray:
     return np.array([p.u, vb, math.copysign(0.5 * W, p.y), 0.0])
 
 
+class _BlockCache:
+    """The last solutions of :func:`_solve_block`, keyed by everything they depend on.
+
+    A block (the start, the steady window, the stop) is a pure function of
+    its segments (times, sole centres, nominal ZMP, ZMP limits), A, the
+    periodic states and the weights, so re-planning with parameters that do
+    not change it (iterations, smoothness, the height control, dt, often
+    n_steps for the start) reuses it.  Least recently used entries go first.
+    """
+
+    def __init__(self, size: int = 64):
+        self.size = size
+        self._data: OrderedDict[tuple, tuple[np.ndarray, bool]] = OrderedDict()
+        self._lock = threading.Lock()
+
+    def get(self, key: tuple) -> tuple[np.ndarray, bool] | None:
+        with self._lock:
+            hit = self._data.get(key)
+            if hit is not None:
+                self._data.move_to_end(key)
+            return hit
+
+    def put(self, key: tuple, value: tuple[np.ndarray, bool]) -> tuple[np.ndarray, bool]:
+        with self._lock:
+            self._data[key] = value
+            self._data.move_to_end(key)
+            while len(self._data) > self.size:
+                self._data.popitem(last=False)
+        return value
+
+    def clear(self) -> None:
+        with self._lock:
+            self._data.clear()
+
+
+_BLOCKS = _BlockCache()
+
+
+def clear_cache() -> None:
+    """Forget the solved blocks (for timing the solver itself)."""
+    _BLOCKS.clear()
+
+
 def _solve_block(fs: Footsteps, windows: list[int], A: float, W: float, vb: float, *,
                  start: np.ndarray | None, end: np.ndarray | None, end_tangential: bool = False,
                  sole: tuple[float, float] | None = None, feasible: list[bool] | None = None) -> list[Segment]:
@@ -542,9 +595,27 @@ def _solve_block(fs: Footsteps, windows: list[int], A: float, W: float, vb: floa
     specs: list[_Spec] = []
     for k in windows:
         specs.extend(_window_specs(fs, k, sole))
+    targets = tuple(tuple(_periodic_state(fs, sp.window, W, vb)) for j, sp in enumerate(specs)
+                    if j > 0 and sp.window != specs[j - 1].window)
+    key = (tuple(specs), float(A), float(vb), None if start is None else tuple(np.asarray(start, float)),
+           None if end is None else tuple(np.asarray(end, float)), bool(end_tangential), float(fs.tread),
+           float(fs.step_period), float(fs.step_length), targets)
+    cached = _BLOCKS.get(key)
+    if cached is None:
+        cached = _BLOCKS.put(key, _solve_chain(fs, specs, A, W, vb, start, end, end_tangential, sole is not None))
+    z, ok = cached
+    if feasible is not None:
+        feasible.append(ok)
+    return [Segment(sp.t0, sp.T, np.array(sp.a, float), np.array(sp.b, float), z[7 * j:7 * j + 7].copy(), A,
+                    sp.phase, sp.window) for j, sp in enumerate(specs)]
+
+
+def _solve_chain(fs: Footsteps, specs: list[_Spec], A: float, W: float, vb: float, start: np.ndarray | None,
+                 end: np.ndarray | None, end_tangential: bool, limits: bool) -> tuple[np.ndarray, bool]:
+    """The unknowns (7 per segment) of :func:`_solve_block` and whether the ZMP limits hold."""
     chain = _Chain(specs, A, fs.tread)
     chain.build_common(fs.step_period, fs.step_length)
-    if sole is not None:
+    if limits:
         chain.add_limits()
     r, o = chain.state(0, 0.0)
     if start is None:
@@ -586,10 +657,9 @@ def _solve_block(fs: Footsteps, windows: list[int], A: float, W: float, vb: floa
                  o[[0, 2, 3]] * np.array([fs.tread, 1.0, math.sqrt(A)]),
                  target[[0, 2, 3]] * np.array([fs.tread, 1.0, math.sqrt(A)]), W_SWAY * T)
     z, ok = chain.solve()
-    if feasible is not None:
-        feasible.append(ok)
-    return [Segment(sp.t0, sp.T, np.array(sp.a, float), np.array(sp.b, float), z[7 * j:7 * j + 7].copy(), A,
-                    sp.phase, sp.window) for j, sp in enumerate(specs)]
+    z = np.array(z, dtype=float)
+    z.setflags(write=False)
+    return z, bool(ok)
 
 
 def _shifted(seg: Segment, du: float, mirror: bool, dt0: float, window: int) -> Segment:
