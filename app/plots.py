@@ -6,6 +6,13 @@ whose series the plan does not have is hidden.  Curves are thinned to at
 most ``max_points`` samples for drawing.  The playback time is a thin spike
 on its own hidden scale ``"now"`` (the chart's x axis is shared by all
 series, so a vertical line is drawn as a one-sample peak).
+
+The x and y ranges are computed here and sent as fixed scale ranges
+(:func:`axis_range`) rather than left to the browser's autoscaling: the
+browser redraws a chart on every data update (the marker moves at the
+playback rate) without re-ranging its scales, so a chart that was built
+while its tab was hidden, or whose plan changed with the same duration,
+would otherwise keep a stale or empty range (no curves, "-0" ticks).
 """
 from __future__ import annotations
 
@@ -38,16 +45,17 @@ def _series(plan: Any, name: str, scale: float = 1.0) -> np.ndarray | None:
 
 
 def _zmp(axis: int) -> Callable[[Any, Any], list[Curve]]:
+    """Reference ZMP, ZMP and COG along ``axis`` (0 forward, 1 lateral) in millimetres."""
     def curves(plan: Any, robot: Any) -> list[Curve]:
-        return [("reference ZMP", np.asarray(plan.zmp_ref)[:, axis], "#555555", (6.0, 4.0)),
-                ("ZMP", np.asarray(plan.zmp)[:, axis], "#8232be", None),
-                ("COG", np.asarray(plan.com)[:, axis], "#eb8714", None)]
+        return [("reference ZMP", 1000.0 * np.asarray(plan.zmp_ref)[:, axis], "#555555", (6.0, 4.0)),
+                ("ZMP", 1000.0 * np.asarray(plan.zmp)[:, axis], "#8232be", None),
+                ("COG", 1000.0 * np.asarray(plan.com)[:, axis], "#eb8714", None)]
     return curves
 
 
 def _zmp_pinned(axis: int) -> Callable[[Any, Any], list[Curve]]:
     def curves(plan: Any, robot: Any) -> list[Curve]:
-        return [("pinned ZMP", np.asarray(plan.zmp)[:, axis], "#c8a0e0", (3.0, 3.0))]
+        return [("pinned ZMP", 1000.0 * np.asarray(plan.zmp)[:, axis], "#c8a0e0", (3.0, 3.0))]
     return curves
 
 
@@ -117,8 +125,8 @@ def margin_of(plan: Any, robot: Any) -> np.ndarray:
 
 
 CHARTS: tuple[ChartSpec, ...] = (
-    ChartSpec("zmp_x", "ZMP and COG, forward x [m]", _zmp(0), _zmp_pinned(0)),
-    ChartSpec("zmp_y", "ZMP and COG, lateral y [m]", _zmp(1), _zmp_pinned(1)),
+    ChartSpec("zmp_x", "ZMP and COG, forward x [mm]", _zmp(0), _zmp_pinned(0)),
+    ChartSpec("zmp_y", "ZMP and COG, lateral y [mm]", _zmp(1), _zmp_pinned(1)),
     ChartSpec("margin", "ZMP margin to the support polygon's edge [mm]", _margin),
     ChartSpec("waist", "Waist and COG height [m]", _waist, _waist_pinned),
     ChartSpec("knee", "Support-knee angle [deg] (180 = stretched)",
@@ -154,6 +162,7 @@ class Plots:
         self._plan: Any = None
         self._pinned: Any = None
         self._base: dict[str, tuple[tuple[np.ndarray, ...], int]] = {}
+        self._ranges: dict[str, tuple[tuple[float, float], tuple[float, float]]] = {}
         self._time = 0.0
         self.handles: dict[str, Any] = {}
         self._note = gui.add_markdown("*The charts appear with the first plan.*")
@@ -196,19 +205,25 @@ class Plots:
             self._base[spec.key] = (tuple([t] + [_finite(s) for s in sampled]), len(t))
             data = self._base[spec.key][0] + (self._marker(t),)
             labels = tuple(c[0] for c in curves)
+            ranges = (axis_range(t), axis_range(*self._base[spec.key][0][1:], pad=0.06))
+            scales = {"x": up.Scale(time=False, auto=False, range=ranges[0]),
+                      "y": up.Scale(auto=False, range=ranges[1]),
+                      "now": up.Scale(auto=False, range=(0.02, 1.0))}
             if labels != self._labels.get(spec.key):
                 order = h.order
                 h.remove()
                 with self.container:
                     h = self.handles[spec.key] = self.gui.add_uplot(
                         data=data, series=tuple(series), title=spec.title, order=order, aspect=1.6,
-                        scales={"x": up.Scale(time=False, auto=True), "now": up.Scale(auto=False, range=(0.02, 1.0))},
-                        axes=(up.Axis(), up.Axis(), up.Axis(scale="now", show=False)))
+                        scales=scales, axes=(up.Axis(), up.Axis(), up.Axis(scale="now", show=False)))
                 self._labels[spec.key] = labels
             else:
                 h.data = data
+                if ranges != self._ranges.get(spec.key):
+                    h.scales = scales
                 if not h.visible:
                     h.visible = True
+            self._ranges[spec.key] = ranges
         self._note.content = ("Hover a chart to read values; drag to zoom, double-click to reset. "
                               "The thin red line is the playback time." +
                               ("  Dashed grey: the pinned plan." if pinned is not None else ""))
@@ -226,6 +241,26 @@ class Plots:
         if len(t):
             m[int(np.argmin(np.abs(t - self._time)))] = 1.0
         return m
+
+
+def axis_range(*values: np.ndarray, pad: float = 0.0) -> tuple[float, float]:
+    """The span ``(lo, hi)`` of the finite entries of ``values``, widened by ``pad`` × span on each side.
+
+    A constant set gets ±5 % of its magnitude (±1 of its unit around zero, and
+    an empty set ``(-1, 1)``), so that a chart's ticks stay readable and distinct.
+    """
+    finite = [v[np.isfinite(v)] for v in (np.asarray(x, dtype=float).ravel() for x in values)]
+    finite = [v for v in finite if v.size]
+    if not finite:
+        return (-1.0, 1.0)
+    lo = float(min(v.min() for v in finite))
+    hi = float(max(v.max() for v in finite))
+    span = hi - lo
+    if span <= 1e-9 * max(abs(lo), abs(hi), 1.0):
+        size = max(abs(lo), abs(hi))
+        half = 0.05 * size if size > 0 else 1.0
+        return (lo - half, hi + half)
+    return (lo - pad * span, hi + pad * span)
 
 
 def _finite(values: np.ndarray) -> np.ndarray:

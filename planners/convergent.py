@@ -369,8 +369,9 @@ def converge(robot: Any, state: WalkState, zmp_ref: np.ndarray, feet: dict[str, 
         size = float(np.abs(rect).max())
         rects.append(size)
         if ctx is not None:
+            shown = make_motion is not None and ctx.on_progress is not None   # built only when someone listens
             ctx.report(i / max(int(iterations), 1), f"{label}: iteration {i}, max ZMP error {history[-1] * 1000:.2f} mm",
-                       iteration=i, zmp_error=history[-1], motion=make_motion(state) if make_motion else None)
+                       iteration=i, zmp_error=history[-1], motion=make_motion(state) if shown else None)
         if size < tolerance:
             converged = True
             break

@@ -245,19 +245,38 @@ def reach_heights(robot: Any, base: np.ndarray, feet: dict[str, np.ndarray], sup
     not touched, so the knee angle stays smooth.  With ``half_width`` > 0 the
     lowering is spread smoothly (:func:`smooth_cover`) so that it makes no kink.
     """
-    dz = np.zeros(base.shape[0])
-    for side in SIDES:
-        geo = leg_geometry(robot, side)
-        if geo.root_id != 1:
-            continue
-        swing = (support != side) & (support != "double")
-        flex = np.radians(np.where(swing, SWING_KNEE_MIN_DEG, STANCE_KNEE_MIN_DEG))
-        reach = leg_distance(robot, side, flex)
-        hip, ankle = _leg_points(robot, side, base, feet[side])
-        h = hip - ankle
-        zmax = np.sqrt(np.maximum(reach ** 2 - (h[:, :2] ** 2).sum(axis=1), 0.0))
-        dz = np.minimum(dz, np.minimum(zmax - h[:, 2], 0.0))
-    return -smooth_cover(-dz, half_width) if half_width > 0 else dz
+    return ReachLimits(robot, feet, support).heights(base, half_width)
+
+
+class ReachLimits:
+    """What :func:`reach_heights` needs from the feet and the support phases, computed once per walk.
+
+    Per leg carried by the waist: the hip centre in the waist frame, the
+    world ankle centre (N,3) [m] from the sole target, and the largest
+    hip–ankle distance (N,) [m] that keeps the knee's flexion margin.
+    """
+
+    def __init__(self, robot: Any, feet: dict[str, np.ndarray], support: np.ndarray):
+        self.legs = []
+        for side in SIDES:
+            geo = leg_geometry(robot, side)
+            if geo.root_id != 1:
+                continue
+            swing = (support != side) & (support != "double")
+            flex = np.radians(np.where(swing, SWING_KNEE_MIN_DEG, STANCE_KNEE_MIN_DEG))
+            ankle_in_sole = geo.sole_R0.T @ (geo.ankle - geo.sole_p0)
+            f = feet[side]
+            self.legs.append((geo.hip, f[:, :3] + yaw_matrix(f[:, 3]) @ ankle_in_sole, leg_distance(robot, side, flex)))
+
+    def heights(self, base: np.ndarray, half_width: int = 0) -> np.ndarray:
+        """:func:`reach_heights` for the waist trajectory ``base (N,7)``."""
+        dz = np.zeros(base.shape[0])
+        R = quat_to_matrix(base[:, 3:]) if self.legs else None
+        for hip_in_waist, ankle, reach in self.legs:
+            h = base[:, :3] + R @ hip_in_waist - ankle
+            zmax = np.sqrt(np.maximum(reach ** 2 - (h[:, :2] ** 2).sum(axis=1), 0.0))
+            dz = np.minimum(dz, np.minimum(zmax - h[:, 2], 0.0))
+        return -smooth_cover(-dz, half_width) if half_width > 0 else dz
 
 
 # ---------------------------------------------------------------------------
@@ -265,7 +284,7 @@ def reach_heights(robot: Any, base: np.ndarray, feet: dict[str, np.ndarray], sup
 
 def candidate_index(robot: Any, state: WalkState, feet: dict[str, np.ndarray], zmp_ref: np.ndarray,
                     moves: list[np.ndarray], leg: np.ndarray, mask: np.ndarray, *, index: str,
-                    dt: float) -> np.ndarray:
+                    dt: float, memo: dict | None = None) -> np.ndarray:
     """The ``index`` ("ksi" or "kti") of the support leg with the COG and waist moved by each of ``moves``.
 
     ``moves``: M arrays (N,3) [m]; returns (M, N).  The support leg ``leg
@@ -274,6 +293,13 @@ def candidate_index(robot: Any, state: WalkState, feet: dict[str, np.ndarray], z
     and frames where the leg then falls short of its sole target get +inf.
     KSI is evaluated on the masked frames only; KTI needs each moved
     trajectory whole (it differentiates it).
+
+    ``memo``: a dict kept by the caller over the iterations of one walk, with
+    the same ``moves``.  A numerically solved leg then starts each moved
+    frame from the current joints plus the joint change the same move needed
+    last time (where the leg reached its sole then): the joints' response to
+    a small move hardly changes from one iteration to the next, so the
+    solver starts close to the answer.
     """
     n = state.base.shape[0]
     m = len(moves)
@@ -295,8 +321,20 @@ def candidate_index(robot: Any, state: WalkState, feet: dict[str, np.ndarray], z
         moved = np.any(mv != 0.0, axis=1)
         if moved.any():
             # started from the current joints: the move is small, so the numeric solver needs a few steps only
+            start = q[np.ix_(moved, cols)]
+            key = (side, index, m)
+            change = None if memo is None or geo.analytic else memo.get(key)
+            if change is not None and change.shape == (m, n, len(cols)):
+                flat = change.reshape(m * n, len(cols))[(np.repeat(np.arange(m), k) * n + idx)[moved]]
+                start = np.where(np.isfinite(flat), start + np.nan_to_num(flat), start)
             sol = leg_ik(robot, side, base[moved], feet[side][idx[moved], :3], yaw_matrix(feet[side][idx[moved], 3]),
-                         q_init=q[np.ix_(moved, cols)])
+                         q_init=start)
+            if memo is not None and not geo.analytic:
+                change = np.full((m, n, len(cols)), np.nan)
+                reached = sol.shortfall <= 0.0
+                entry = np.flatnonzero(moved)[reached]
+                change[entry // k, idx[entry]] = (sol.q - q[np.ix_(moved, cols)])[reached]
+                memo[key] = change
             q[np.ix_(moved, cols)] = sol.q
             short[moved] = sol.shortfall
         if index == "kti":
@@ -313,7 +351,7 @@ def candidate_index(robot: Any, state: WalkState, feet: dict[str, np.ndarray], z
 
 def probe_moves(robot: Any, state: WalkState, feet: dict[str, np.ndarray], zmp_ref: np.ndarray, heading: np.ndarray,
                 leg: np.ndarray, mask: np.ndarray, *, radius: float, index: str, dt: float,
-                method: str = "circle") -> np.ndarray:
+                method: str = "circle", memo: dict | None = None) -> np.ndarray:
     """ΔP_min (N,3) [m]: the best move of the COG on the circle of Fig. 6, or none, where ``mask``.
 
     Candidates ``radius (cos φ t̂, sin φ ẑ)`` with t̂ the walking direction
@@ -327,7 +365,7 @@ def probe_moves(robot: Any, state: WalkState, feet: dict[str, np.ndarray], zmp_r
       at a third of the cost.  A probe that leaves the leg short rules out
       the candidates in its half-plane.
 
-    Unreachable candidates are never chosen.
+    Unreachable candidates are never chosen.  ``memo``: see :func:`candidate_index`.
     """
     n = state.base.shape[0]
     out = np.zeros((n, 3))
@@ -337,7 +375,7 @@ def probe_moves(robot: Any, state: WalkState, feet: dict[str, np.ndarray], zmp_r
     zdir = np.broadcast_to(np.array([0.0, 0.0, 1.0]), (n, 3))
     phis = 2 * np.pi * np.arange(PROBES) / PROBES
     moves = [radius * (np.cos(p) * tdir + np.sin(p) * zdir) for p in phis]
-    kw = dict(index=index, dt=dt)
+    kw = dict(index=index, dt=dt, memo=memo)
     if method == "circle":
         values = candidate_index(robot, state, feet, zmp_ref, [np.zeros((n, 3))] + moves, leg, mask, **kw)
     elif method == "linear":
@@ -381,6 +419,7 @@ def run(robot: Any, params: dict[str, Any], ctx: PlanContext) -> Motion:
     delta_h, e_th = float(params["delta_h"]), float(params["e_th"])
     counters = {"lift": 0, "lower": 0, "bounded": 0}
     smoother = smooth_toward_factor(k_z, fs.n) if fs.n >= 3 else None   # Eq. 19's matrix: k and N only
+    probe_memo: dict = {}   # the joint changes of the probes, for the next iteration's start
 
     def modify(i: int, state: WalkState, e_zmp: np.ndarray, e_g: np.ndarray) -> np.ndarray:
         straight = np.zeros(fs.n, dtype=bool)   # a leg (support or swing) without reach to spare
@@ -390,7 +429,7 @@ def run(robot: Any, params: dict[str, Any], ctx: PlanContext) -> Motion:
         bent = ~straight & single
         dp = probe_moves(robot, state, fs.feet, tr.zmp, tr.heading, leg_of, bent,
                          radius=float(params["probe_radius"]), index=str(params["index"]), dt=dt,
-                         method=str(params["probe"]))
+                         method=str(params["probe"]), memo=probe_memo)
         err = np.linalg.norm(e_zmp, axis=1)
         lower = straight & (err > e_th)
         counters["lift"] += int((dp[:, 2] > 0).sum())
@@ -403,9 +442,11 @@ def run(robot: Any, params: dict[str, Any], ctx: PlanContext) -> Motion:
         e[:, :2] += e_g
         return e
 
+    reach = ReachLimits(robot, fs.feet, fs.support)
+
     def adjust(base: np.ndarray) -> np.ndarray:
         out = base.copy()
-        out[:, 2] += reach_heights(robot, out, fs.feet, fs.support, cover)
+        out[:, 2] += reach.heights(out, cover)
         return out
 
     def post(state: WalkState) -> WalkState:

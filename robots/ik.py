@@ -560,8 +560,10 @@ def _target(name: str, n: int, pos: np.ndarray, rot: np.ndarray | None) -> tuple
 
 
 def _leg_ik_last(robot: Any, geo: LegGeometry, tree: KinematicTree, base_R: np.ndarray, base_p: np.ndarray,
-                 qT: np.ndarray, R_t: np.ndarray, p_t: np.ndarray, q_init: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
-    """Leg IK with frames last; ``qT (J, N)`` holds the other joints; returns ``q (n, N)``, shortfall ``(N,)``."""
+                 qT: np.ndarray, R_t: np.ndarray, p_t: np.ndarray, q_init: np.ndarray | None,
+                 max_iter: int = 80) -> tuple[np.ndarray, np.ndarray]:
+    """Leg IK with frames last; ``qT (J, N)`` holds the other joints; returns ``q (n, N)``, shortfall ``(N,)``.
+    ``max_iter`` bounds the numeric solver's steps."""
     if geo.analytic:
         if geo.root_id == 1 and tree.place_identity[1] and not tree.place_p[1].any():
             Rr, pr = base_R, base_p
@@ -572,7 +574,7 @@ def _leg_ik_last(robot: Any, geo: LegGeometry, tree: KinematicTree, base_R: np.n
         p_loc = bt.mtv(Rr, p_t - pr)
         return _solve_analytic(geo, R_loc, p_loc)
     q0, delta = _numeric_start(geo, tree, base_R, base_p, qT, R_t, p_t)
-    q, short = _solve_numeric(geo, tree, base_R, base_p, qT, R_t, p_t, q0 if q_init is None else q_init)
+    q, short = _solve_numeric(geo, tree, base_R, base_p, qT, R_t, p_t, q0 if q_init is None else q_init, max_iter)
     # a frame left short although its hip-ankle distance is within reach may have stalled on the way:
     # solve it again from a deeply bent knee and keep the better answer
     retry = np.flatnonzero((short > 0) & (delta < geo.reach_max) & (delta > geo.reach_min))
@@ -580,7 +582,7 @@ def _leg_ik_last(robot: Any, geo: LegGeometry, tree: KinematicTree, base_R: np.n
         start = np.zeros((len(geo.columns), retry.size))
         start[geo.knee_index] = geo.knee_straight + geo.flexion_sign * 1.5
         q2, s2 = _solve_numeric(geo, tree, base_R[:, :, retry], base_p[:, retry], qT[:, retry],
-                                R_t[:, :, retry], p_t[:, retry], start)
+                                R_t[:, :, retry], p_t[:, retry], start, max_iter)
         better = s2 < short[retry] - 1e-12
         q[:, retry[better]] = q2[:, better]
         short[retry[better]] = s2[better]
@@ -588,13 +590,15 @@ def _leg_ik_last(robot: Any, geo: LegGeometry, tree: KinematicTree, base_R: np.n
 
 
 def leg_ik(robot: Any, side: str, base: np.ndarray, sole_pos: np.ndarray, sole_rot: np.ndarray | None = None,
-           *, q_rest: np.ndarray | None = None, q_init: np.ndarray | None = None) -> LegIK:
+           *, q_rest: np.ndarray | None = None, q_init: np.ndarray | None = None, max_iter: int = 80) -> LegIK:
     """Joint angles that put the ``side`` sole frame at ``sole_pos (N, 3)`` [m], ``sole_rot (N, 3, 3)``.
 
     ``sole_rot`` None means a flat sole with yaw 0.  ``base (N, 7)`` is the
     waist pose.  Joints between the waist and the hip (if any) are held at
     ``q_rest (J,)`` (default zeros).  ``q_init (N, n)`` is an optional start
-    for the numeric solver (ignored by the analytic one).  Analytic or numeric
+    for the numeric solver (ignored by the analytic one).  ``max_iter`` (≥ 1)
+    bounds the numeric solver's steps per frame; a frame still moving then
+    reports what it still misses as its shortfall.  Analytic or numeric
     path: see the module docstring; Kurazume Eqs. 20–21 for the knee.
     """
     tree = kinematic_tree(robot)
@@ -611,7 +615,9 @@ def leg_ik(robot: Any, side: str, base: np.ndarray, sole_pos: np.ndarray, sole_r
         if q0.shape != (n, len(geo.columns)) or not np.all(np.isfinite(q0)):
             raise KinematicsError(f"q_init must be finite with shape ({n}, {len(geo.columns)}), got {q0.shape}")
         q0 = np.ascontiguousarray(q0.T)
-    q, short = _leg_ik_last(robot, geo, tree, base_R, base_p, qT, R_t, p_t, q0)
+    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter < 1:
+        raise KinematicsError(f"max_iter must be a whole number of solver steps ≥ 1, got {max_iter!r}")
+    q, short = _leg_ik_last(robot, geo, tree, base_R, base_p, qT, R_t, p_t, q0, int(max_iter))
     return LegIK(q=np.ascontiguousarray(q.T), shortfall=short)
 
 

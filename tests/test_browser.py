@@ -174,6 +174,41 @@ CHART_STATE = """() => Object.values((window.__viserTestpoints || {}).uplots || 
     ymax: x.chart.scales.y ? x.chart.scales.y.max : null }))"""
 
 
+ZMP_X_CHART = """() => { const c = Object.values((window.__viserTestpoints || {}).uplots || {}).find(x =>
+        (x.chart.root.querySelector('.u-title') || {}).textContent === 'ZMP and COG, forward x [mm]');
+    if (!c) return null; const u = c.chart;
+    return { labels: u.series.map(s => s.label), data: u.data.map(d => Array.from(d)),
+             x: [u.scales.x.min, u.scales.x.max], y: [u.scales.y.min, u.scales.y.max], width: u.width }; }"""
+
+
+def test_the_zmp_chart_opened_during_playback_draws_the_plan(page, designer):
+    """Opening the Plots tab while the marker moves (data pushed every frame) still shows the curves."""
+    import numpy as np
+
+    (session,) = designer.sessions.values()
+    page.get_by_role("button", name="Play").first.click()
+    try:
+        time.sleep(1.0)
+        page.get_by_text("Plots", exact=True).first.click()
+        page.wait_for_function(f"() => {{ const c = ({ZMP_X_CHART})(); return c && c.width > 0; }}")
+        time.sleep(0.5)
+        chart = page.evaluate(ZMP_X_CHART)
+    finally:
+        page.get_by_text("Gait", exact=True).first.click()
+        page.get_by_role("button", name="Pause").first.click()
+    t = np.array(chart["data"][0])
+    zmp = np.array(chart["data"][chart["labels"].index("ZMP")])
+    assert np.all(np.isfinite(t)) and np.all(np.isfinite(zmp))
+    assert np.ptp(zmp) > 10.0                                  # mm: the robot walks forward
+    plan = session.plan
+    assert np.allclose(zmp, 1000.0 * np.interp(t, plan.t, plan.zmp[:, 0]), atol=1e-6)
+    x0, x1 = chart["x"]
+    assert x0 is not None and x1 is not None and x0 == pytest.approx(t[0]) and x1 == pytest.approx(t[-1])
+    y0, y1 = chart["y"]
+    assert y0 is not None and y1 is not None and y0 < zmp.min() and zmp.max() < y1
+    assert y1 - y0 < 2.0 * np.ptp(zmp)                         # the curves fill the chart
+
+
 def test_pinning_overlays_the_plots_and_keeps_them_readable(page):
     page.get_by_text("Plots", exact=True).first.click()
     page.wait_for_function(f"() => ({CHART_STATE})().some(c => c.title.startsWith('ZMP and COG, forward'))")
@@ -181,7 +216,7 @@ def test_pinning_overlays_the_plots_and_keeps_them_readable(page):
     page.get_by_text("Compare", exact=True).first.click()
     page.get_by_text("Pin current plan", exact=True).first.click()
     page.get_by_text("Plots", exact=True).first.click()
-    title = "ZMP and COG, forward x [m]"
+    title = "ZMP and COG, forward x [mm]"
     page.wait_for_function(
         f"([t, n]) => ({CHART_STATE})().some(c => c.title === t && c.series > n)", arg=[title, before[title]])
     for chart in page.evaluate(CHART_STATE):
