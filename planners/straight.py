@@ -13,7 +13,10 @@ single support and the foot nearer the reference ZMP in double support:
   move (so the search stops at the optimum, planner-math note A4).  The
   index minimised is KSI (Eq. 17, with the reference ZMP) or KTI (Eq. 18)
   of the support leg solved again for the moved waist; a candidate that
-  leaves the leg short of its sole is never chosen.  ``probe="circle"``
+  leaves the leg short of its sole is never chosen (a leg solved by the
+  numeric IK gets ``PROBE_MAX_ITER`` steps from a warm start: a reachable
+  sole takes fewer, an unreachable one, the knee held straight, would creep
+  on for dozens).  ``probe="circle"``
   evaluates every candidate (the paper's search); ``probe="linear"`` (the
   default) takes the index's gradient from two probes and picks the same
   candidate while the index is smooth over the circle.  Both legs are
@@ -73,6 +76,7 @@ STANCE_KNEE_MIN_DEG = 2.0  # the waist stays low enough that a standing knee kee
 KNEE_STRAIGHT_DEG = 2.5   # a knee within this of 180° counts as straight (no reach to spare) [deg]
 SWING_KNEE_MIN_DEG = 10.0  # ... and a swinging knee this much (a swing leg is never stretched)
 PROBES = 8                # candidate directions on the circle of Fig. 6
+PROBE_MAX_ITER = 16       # solver steps for a moved leg (numeric IK): one still moving after them counts as short
 
 STRAIGHT_PARAMS: tuple[Param, ...] = (
     Param("delta_h", "ΔH", 0.001, 0.0, 0.02, 0.0005, "m",
@@ -245,10 +249,10 @@ def reach_heights(robot: Any, base: np.ndarray, feet: dict[str, np.ndarray], sup
     not touched, so the knee angle stays smooth.  With ``half_width`` > 0 the
     lowering is spread smoothly (:func:`smooth_cover`) so that it makes no kink.
     """
-    return ReachLimits(robot, feet, support).heights(base, half_width)
+    return _ReachLimits(robot, feet, support).heights(base, half_width)
 
 
-class ReachLimits:
+class _ReachLimits:
     """What :func:`reach_heights` needs from the feet and the support phases, computed once per walk.
 
     Per leg carried by the waist: the hip centre in the waist frame, the
@@ -294,6 +298,10 @@ def candidate_index(robot: Any, state: WalkState, feet: dict[str, np.ndarray], z
     KSI is evaluated on the masked frames only; KTI needs each moved
     trajectory whole (it differentiates it).
 
+    A numerically solved leg gets ``PROBE_MAX_ITER`` solver steps: started
+    close to its answer it converges in a few, while a frame the move takes
+    out of reach (the knee held straight) would creep on for dozens.
+
     ``memo``: a dict kept by the caller over the iterations of one walk, with
     the same ``moves``.  A numerically solved leg then starts each moved
     frame from the current joints plus the joint change the same move needed
@@ -314,10 +322,10 @@ def candidate_index(robot: Any, state: WalkState, feet: dict[str, np.ndarray], z
         k = rows.size
         idx = np.tile(rows, m)                                   # candidate j: entries j k … (j+1) k − 1
         mv = np.concatenate([moves[j][rows] for j in range(m)])
-        base = state.base[idx].copy()
+        base = state.base[idx]                                  # (indexing with idx copies)
         base[:, :3] += mv
-        q = state.q[idx].copy()
-        short = state.shortfall.get(side, np.zeros(n))[idx].copy()
+        q = state.q[idx]
+        short = state.shortfall.get(side, np.zeros(n))[idx]
         moved = np.any(mv != 0.0, axis=1)
         if moved.any():
             # started from the current joints: the move is small, so the numeric solver needs a few steps only
@@ -328,7 +336,7 @@ def candidate_index(robot: Any, state: WalkState, feet: dict[str, np.ndarray], z
                 flat = change.reshape(m * n, len(cols))[(np.repeat(np.arange(m), k) * n + idx)[moved]]
                 start = np.where(np.isfinite(flat), start + np.nan_to_num(flat), start)
             sol = leg_ik(robot, side, base[moved], feet[side][idx[moved], :3], yaw_matrix(feet[side][idx[moved], 3]),
-                         q_init=start)
+                         q_init=start, max_iter=PROBE_MAX_ITER)
             if memo is not None and not geo.analytic:
                 change = np.full((m, n, len(cols)), np.nan)
                 reached = sol.shortfall <= 0.0
@@ -374,9 +382,11 @@ def probe_moves(robot: Any, state: WalkState, feet: dict[str, np.ndarray], zmp_r
     tdir = np.column_stack([np.cos(heading), np.sin(heading), np.zeros(n)])
     zdir = np.broadcast_to(np.array([0.0, 0.0, 1.0]), (n, 3))
     phis = 2 * np.pi * np.arange(PROBES) / PROBES
-    moves = [radius * (np.cos(p) * tdir + np.sin(p) * zdir) for p in phis]
+    cos = np.array([np.cos(p) for p in phis])     # one by one, as the candidates' own scalars
+    sin = np.array([np.sin(p) for p in phis])
     kw = dict(index=index, dt=dt, memo=memo)
     if method == "circle":
+        moves = [radius * (c * tdir + sn * zdir) for c, sn in zip(cos, sin)]
         values = candidate_index(robot, state, feet, zmp_ref, [np.zeros((n, 3))] + moves, leg, mask, **kw)
     elif method == "linear":
         stay, vt, vz = candidate_index(robot, state, feet, zmp_ref, [np.zeros((n, 3)), radius * tdir,
@@ -386,21 +396,18 @@ def probe_moves(robot: Any, state: WalkState, feet: dict[str, np.ndarray], zmp_r
         base_v = np.where(live, stay, 0.0)
         gt = np.where(ok_t & live, np.where(ok_t, vt, 0.0) - base_v, 0.0)
         gz = np.where(ok_z & live, np.where(ok_z, vz, 0.0) - base_v, 0.0)
-        rows = [stay]
-        for p in phis:
-            c, sn = np.cos(p), np.sin(p)
-            v = stay + c * gt + sn * gz
-            v = np.where((sn > 1e-9) & ~ok_z, np.inf, v)
-            v = np.where((c > 1e-9) & ~ok_t, np.inf, v)
-            rows.append(v)
-        values = np.stack(rows)
+        c, sn = cos[:, None], sin[:, None]                       # all candidates × frames at once
+        v = stay + c * gt + sn * gz
+        v = np.where((sn > 1e-9) & ~ok_z, np.inf, v)
+        v = np.where((c > 1e-9) & ~ok_t, np.inf, v)
+        values = np.concatenate([stay[None], v])
     else:
         raise ValueError("method must be 'circle' or 'linear'")
     values = np.where(np.isfinite(values), values, np.inf)
     choice = np.argmin(values, axis=0)            # ties keep "stay" (row 0)
-    for j, mv in enumerate(moves, start=1):
-        sel = mask & (choice == j) & np.isfinite(values[j])
-        out[sel] = mv[sel]
+    sel = mask & (choice > 0) & np.isfinite(values[choice, np.arange(n)])
+    j = choice[sel] - 1
+    out[sel] = radius * (cos[j, None] * tdir[sel] + sin[j, None] * zdir[sel])
     return out
 
 
@@ -442,7 +449,7 @@ def run(robot: Any, params: dict[str, Any], ctx: PlanContext) -> Motion:
         e[:, :2] += e_g
         return e
 
-    reach = ReachLimits(robot, fs.feet, fs.support)
+    reach = _ReachLimits(robot, fs.feet, fs.support)
 
     def adjust(base: np.ndarray) -> np.ndarray:
         out = base.copy()

@@ -53,7 +53,9 @@ Which reading is implemented
 Steady walking windows are solved once and repeated (mirror symmetry); the
 start (windows 0–2) and the stop (the last three) are each solved as one
 problem from rest to the periodic state and back to rest; walks of fewer
-than five steps are solved in one piece.
+than five steps are solved in one piece.  A solved block is kept, keyed by
+all its inputs (:class:`_BlockCache`), so re-planning with parameters that
+leave it unchanged reuses it.
 
 Turning is the coordinate transformation of Sec. II-A, applied afterwards
 (:class:`planners.footsteps.PathMap`): the trajectories are computed in
@@ -289,9 +291,23 @@ class _Chain:
         return rows, off
 
     def state(self, j: int, tau: float) -> tuple[np.ndarray, np.ndarray]:
-        """Rows (4, n) and offsets (4,) of (u, u̇, y, ẏ) at local time τ of segment j."""
-        rows, off = self.states(np.array([j]), np.array([tau]))
-        return rows[0], off[0]
+        """Rows (4, n) and offsets (4,) of (u, u̇, y, ẏ) at local time τ of segment j (one point: :meth:`states`)."""
+        sp = self.specs[j]
+        w, A, T = self.w, self.A, sp.T
+        e1, e2 = math.exp(w * (tau - T)), math.exp(-w * tau)
+        rows = np.zeros((4, self.n))
+        off = np.zeros(4)
+        k = 7 * j
+        for i, (c1, c2) in enumerate(((0, 1), (2, 3))):
+            d = sp.b[i] - sp.a[i]
+            rows[2 * i, k + c1] = e1
+            rows[2 * i, k + c2] = e2
+            rows[2 * i, k + 4:k + 7] = (d, d * tau, d * (tau * tau + 2 * A))
+            off[2 * i] = sp.a[i]
+            rows[2 * i + 1, k + c1] = w * e1
+            rows[2 * i + 1, k + c2] = -w * e2
+            rows[2 * i + 1, k + 5:k + 7] = (d, 2 * d * tau)
+        return rows, off
 
     def s_rows(self, js: np.ndarray, taus: np.ndarray, order: int = 0) -> np.ndarray:
         """Rows (M, n) of the line parameter s(τ) (``order`` 0) or its rate ṡ(τ) (1) of segments ``js``."""
@@ -335,25 +351,25 @@ class _Chain:
 
     def add_limits(self, points: int = 6) -> None:
         """``limits[0] ≤ s(τ) ≤ limits[1]`` at ``points`` times of every segment that has limits."""
-        js, taus, lo, hi = [], [], [], []
-        for j, sp in enumerate(self.specs):
-            if sp.limits is None:
-                continue
-            # τ = 0 is the previous segment's end (the ZMP is continuous); it is checked again where
-            # a single support begins, whose limits are the narrower ones
-            fresh = j == 0 or (sp.phase == "single" and self.specs[j - 1].phase != "single")
-            t = np.linspace(0.0, sp.T, points)[(0 if fresh else 1):]
-            js.append(np.full(t.size, j))
-            taus.append(t)
-            lo.append(np.full(t.size, sp.limits[0]))
-            hi.append(np.full(t.size, sp.limits[1]))
-        if not js:
+        js = np.array([j for j, sp in enumerate(self.specs) if sp.limits is not None], dtype=int)
+        if js.size == 0:
             return
-        j_all = np.concatenate(js)
-        r = self.s_rows(j_all, np.concatenate(taus))
+        # τ = 0 is the previous segment's end (the ZMP is continuous); it is checked again where
+        # a single support begins, whose limits are the narrower ones
+        fresh = np.array([j == 0 or (self.specs[j].phase == "single" and self.specs[j - 1].phase != "single")
+                          for j in js.tolist()])
+        T = self.T[js]
+        taus = np.arange(points) * (T[:, None] / (points - 1))     # np.linspace(0, T, points) for every segment
+        taus[:, -1] = T
+        use = np.ones((js.size, points), dtype=bool)
+        use[:, 0] = fresh
+        lim = np.array([self.specs[j].limits for j in js.tolist()], dtype=float)
+        j_all = np.broadcast_to(js[:, None], use.shape)[use]
+        r = self.s_rows(j_all, taus[use])
+        lo = np.broadcast_to(lim[:, :1], use.shape)[use]
+        hi = np.broadcast_to(lim[:, 1:], use.shape)[use]
         # interleaved: s ≤ hi, then −s ≤ −lo, at each time
-        self.le(np.stack([r, -r], axis=1).reshape(-1, self.n),
-                np.stack([np.concatenate(hi), -np.concatenate(lo)], axis=1).ravel(), np.repeat(j_all, 2))
+        self.le(np.stack([r, -r], axis=1).reshape(-1, self.n), np.stack([hi, -lo], axis=1).ravel(), np.repeat(j_all, 2))
 
     def ob(self, rows: np.ndarray, off: np.ndarray, value: np.ndarray, weight: float) -> None:
         rows = np.atleast_2d(rows)
@@ -396,7 +412,7 @@ class _Chain:
             loc[:, :, 1] = da * (2.0 * self.T[:-1])[:, None]
             loc[:, :, 2] = -db
             cols = np.stack([7 * jj + 5, 7 * jj + 6, 7 * jj + 12, 7 * jj + 13], axis=1)
-            block = (W_KINK * step_period ** 3) * np.einsum("jri,jrk->jik", loc, loc)
+            block = np.matmul((W_KINK * step_period ** 3) * loc.transpose(0, 2, 1), loc)
             np.add.at(self.H, (cols[:, :, None], cols[:, None, :]), block)
         L2 = self.scale ** 2
         wph = np.array([1.0 if sp.phase == "single" else W_DOUBLE for sp in self.specs]) * L2
@@ -406,8 +422,9 @@ class _Chain:
         nominal = np.array([sp.nominal for sp in self.specs], dtype=float).reshape(-1, 2)
         target = nominal[:, :1] + nominal[:, 1:] * taus
         idx = 7 * np.arange(S)[:, None] + np.arange(4, 7)                     # (S, 3)
-        self.H[idx[:, :, None], idx[:, None, :]] += np.einsum("sg,sgi,sgk->sik", wq, V, V)
-        self.g[idx] += np.einsum("sg,sgi,sg->si", wq, V, target)
+        Vt = V.transpose(0, 2, 1)
+        self.H[idx[:, :, None], idx[:, None, :]] += np.matmul(Vt, wq[:, :, None] * V)
+        self.g[idx] += np.matmul(Vt, (wq * target)[:, :, None])[:, :, 0]
         self.H[idx[:, 2], idx[:, 2]] += 4.0 * L2 * W_CURVE * step_period ** 4 * self.T
 
     def _kkt(self, C: np.ndarray, d: np.ndarray) -> np.ndarray | None:

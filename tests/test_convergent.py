@@ -135,3 +135,24 @@ def test_a_cancelled_plan_stops():
     ev.set()
     with pytest.raises(PlanCancelled):
         plan(load_robot("hoap1"), "sway", {"n_steps": 2}, cancel=ev)
+
+
+def test_a_kept_factor_solves_the_same_system():
+    from planners.convergent import BandedFactor, rectification_matrix, smooth_toward_factor
+
+    rng = np.random.default_rng(3)
+    n, dt, A, k = 50, 0.01, 0.025, 0.01
+    X = rng.normal(size=(n, 2))
+    factor = BandedFactor(rectification_matrix(A, dt, k, n))
+    for _ in range(3):      # the same factor serves every right-hand side of Eq. 15
+        e = 1e-3 * rng.normal(size=(n, 2))
+        assert np.allclose(rectification(e, A, dt, k, X, factor=factor), rectification(e, A, dt, k, X),
+                           rtol=1e-12, atol=1e-18)
+    with pytest.raises(ValueError):
+        rectification(np.zeros((n + 1, 2)), A, dt, k, np.zeros((n + 1, 2)), factor=factor)
+    # Eq. 19 for several columns at once equals column by column
+    target = 1e-3 * rng.normal(size=(n, 3))
+    Y = rng.normal(size=(n, 3))
+    both = smooth_toward(target, 40.0, Y, factor=smooth_toward_factor(40.0, n))
+    for j in range(3):
+        assert np.allclose(both[:, j], smooth_toward(target[:, j], 40.0, Y[:, j]), rtol=1e-12, atol=1e-18)

@@ -190,3 +190,48 @@ def test_reach_heights_bring_every_hip_within_reach():
     for side in SIDES:
         hip, ankle = _leg_points(robot, side, base, fs.feet[side])
         assert np.all(np.linalg.norm(hip - ankle, axis=1) <= leg_distance(robot, side, np.radians(2.0)) + 1e-9)
+
+
+@pytest.fixture(scope="module")
+def mk1_start():
+    robot = load_robot("mk1")              # five-joint legs: the numeric leg IK
+    params = resolve(PLANNER.params, {"n_steps": 2}, robot=robot)
+    start = start_walk(robot, params)
+    fs, tr = start.footsteps, start.sway
+    return robot, start, support_leg(fs.support, fs.feet, tr.zmp), fs.support != "double"
+
+
+def test_kept_joint_changes_and_bounded_steps_leave_the_probe_choice_alone(mk1_start, monkeypatch):
+    import planners.straight as straight
+    from planners.convergent import solve_motion
+
+    robot, start, leg, mask = mk1_start
+    fs, tr = start.footsteps, start.sway
+    kw = dict(radius=0.001, index="ksi", dt=fs.dt, method="linear")
+    memo: dict = {}
+    first = probe_moves(robot, start.state, fs.feet, tr.zmp, tr.heading, leg, mask, memo=memo, **kw)
+    assert memo and np.any(first[mask] != 0.0)
+    # the next iterate: the COG moved by the chosen moves, the legs followed
+    nxt = solve_motion(robot, start.state.target + first, fs.feet, start.base_rot, fs.dt, previous=start.state)
+    warm = probe_moves(robot, nxt, fs.feet, tr.zmp, tr.heading, leg, mask, memo=memo, **kw)
+    monkeypatch.setattr(straight, "PROBE_MAX_ITER", 80)     # the solver's own bound: every frame runs to the end
+    cold = probe_moves(robot, nxt, fs.feet, tr.zmp, tr.heading, leg, mask, **kw)
+    assert np.array_equal(warm, cold)
+
+
+def test_a_bounded_leg_solve_reports_what_it_still_misses(mk1_start):
+    from robots.errors import KinematicsError
+    from robots.ik import leg_ik
+    from robots.rotations import yaw_matrix
+
+    robot, start, _, _ = mk1_start
+    sole = start.footsteps.feet["left"]
+    args = (robot, "left", start.state.base, sole[:, :3], yaw_matrix(sole[:, 3]))
+    full = leg_ik(*args)
+    assert np.array_equal(leg_ik(*args, max_iter=80).q, full.q)          # the default bound
+    assert full.shortfall.max() == 0.0
+    one = leg_ik(*args, max_iter=1)                                     # one step from the cold start
+    assert one.shortfall.max() > 1e-6 and np.all(one.shortfall >= 0.0)
+    for bad in (0, 2.5, True):
+        with pytest.raises(KinematicsError):
+            leg_ik(*args, max_iter=bad)

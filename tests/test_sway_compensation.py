@@ -149,3 +149,33 @@ def test_turning_walk_is_continuous_and_follows_the_feet():
     straight = sway_compensation(walk(8), com_height=Z, sway_width=0.05)
     xy, _ = fs.path.to_world(straight.cog_uy[:, 0], straight.cog_uy[:, 1])
     assert np.allclose(xy, tr.cog[:, :2], atol=1e-12)
+
+
+def test_a_re_plan_reuses_the_blocks_and_gives_the_same_trajectory():
+    from planners import sway_compensation as sc
+
+    fs = walk(8)
+    sc.clear_cache()
+    solved = []
+    real = sc._solve_chain
+
+    def counting(*args):
+        solved.append(1)
+        return real(*args)
+
+    sc._solve_chain = counting
+    try:
+        first = sway_compensation(fs, com_height=Z, sway_width=0.05, sole=SOLE)
+        n_first = len(solved)
+        first.segments[0].coef[:] = 99.0          # a caller scribbling on its copy must not reach the kept block
+        again = sway_compensation(fs, com_height=Z, sway_width=0.05, sole=SOLE)
+        n_again = len(solved) - n_first
+        other = sway_compensation(fs, com_height=Z, sway_width=0.04, sole=SOLE)   # another width: solved afresh
+    finally:
+        sc._solve_chain = real
+    assert n_first == 3 and n_again == 0 and len(solved) == 6    # start, steady window, stop
+    sc.clear_cache()
+    fresh = sway_compensation(fs, com_height=Z, sway_width=0.05, sole=SOLE)
+    for a in ("cog", "zmp", "cog_uy_vel", "cog_uy_acc"):
+        assert np.array_equal(getattr(again, a), getattr(fresh, a))
+    assert np.abs(other.cog[:, 1] - fresh.cog[:, 1]).max() > 1e-3
