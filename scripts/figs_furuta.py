@@ -27,6 +27,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from figs_kurazume import save_figure  # noqa: E402
 
 
 @dataclass(frozen=True)
@@ -42,17 +43,6 @@ def _notes(fig, lines: list[tuple[str, str]]) -> None:
     fig.__dict__["_notes"] = lines
 
 
-def _save(fig, out: Path, name: str) -> Path:
-    path = Path(out) / name
-    notes = fig.__dict__.get("_notes", [])
-    h = fig.get_figheight()
-    bottom = min(0.4, (0.25 + 0.2 * len(notes)) / h)
-    fig.tight_layout(rect=(0, bottom, 1, 1))
-    for k, (text, colour) in enumerate(notes):
-        fig.text(0.01, bottom - (0.05 + 0.2 * k) / h, text, fontsize=8, color=colour, va="top", ha="left")
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
 
 
 def _claim(text: str) -> tuple[str, str]:
@@ -149,7 +139,7 @@ def fig20(data: dict[str, Any], out: Path) -> Path:
                        f"{1000 * min(lo['in']):.1f}…{1000 * max(lo['in']):.1f} mm inwards; "
                        f"smallest margin in single support {1000 * p.series['zmp_margin_m'][single].min():.1f} mm")])
     a1.set_title("Fig. 20 — ZMP locus of straight walking (strategy I, Mk.3)")
-    return _save(fig, out, "fig20_zmp_locus.png")
+    return save_figure(fig, out, "fig20_zmp_locus.png")
 
 
 def fig22(data: dict[str, Any], out: Path) -> Path:
@@ -174,7 +164,7 @@ def fig22(data: dict[str, Any], out: Path) -> Path:
                  _ours(f"longest step {1000 * peak:.1f} mm; σ > 1 while accelerating, 1 steady, < 1 down to 0; "
                        f"{len(p.warnings)} warnings")])
     a1.set_title("Fig. 22 — start, accelerate, steady, decelerate, stop (strategy I, Mk.5)")
-    return _save(fig, out, "fig22_start_stop.png")
+    return save_figure(fig, out, "fig22_start_stop.png")
 
 
 def _one_step(p, k: int) -> np.ndarray:
@@ -202,7 +192,7 @@ def fig24(data: dict[str, Any], out: Path) -> Path:
     _notes(fig, [_claim("0.6 s period, step lengths (a) 11, (b) 34, (c) 53 mm by changing the final states"),
                  _ours("; ".join(text))])
     a1.set_title("Fig. 24 — angular momentum and ZMP (strategy II, Table 3 rows, Mk.3)")
-    return _save(fig, out, "fig24_final_states.png")
+    return save_figure(fig, out, "fig24_final_states.png")
 
 
 def _lateral_excursion(p) -> float:
@@ -231,7 +221,7 @@ def fig25(data: dict[str, Any], out: Path) -> Path:
     axes[1].set_xlabel("time [s]")
     _notes(fig, notes)
     axes[0].figure.suptitle("Fig. 25 — ZMP trajectories in the lateral plane (stamping, Mk.3)", fontsize=10)
-    return _save(fig, out, "fig25_lateral_zmp.png")
+    return save_figure(fig, out, "fig25_lateral_zmp.png")
 
 
 def fig26(data: dict[str, Any], out: Path) -> Path:
@@ -267,7 +257,7 @@ def fig26(data: dict[str, Any], out: Path) -> Path:
                  _ours(f"bounds {low:.3f}…{high:.3f} kg m²/s, momentum at the transitions {min(h):.3f}…{max(h):.3f}; "
                        f"step lengths {', '.join(f'{x:.0f}' for x in lengths)} mm")])
     a1.set_title("Fig. 26 — ZMP and angular momentum (strategy IV, Mk.4; toe phase shaded)")
-    return _save(fig, out, "fig26_multiphase.png")
+    return save_figure(fig, out, "fig26_multiphase.png")
 
 
 SCENARIOS: dict[str, Callable[[argparse.Namespace], dict[str, Any]]] = {"furuta": furuta_scenario}

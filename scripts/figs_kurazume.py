@@ -65,7 +65,8 @@ def _cycle(plan) -> np.ndarray:
     return (plan.t >= t0 - 1e-9) & (plan.t < t1 - 1e-9)
 
 
-def _save(fig, out: Path, name: str) -> Path:
+def save_figure(fig, out: Path, name: str) -> Path:
+    """Save ``fig`` as ``out/name`` with its notes (``fig._notes``: (text, colour) lines) printed below the axes."""
     path = Path(out) / name
     notes = fig.__dict__.get("_notes", [])
     h = fig.get_figheight()
@@ -103,7 +104,7 @@ def fig10(data: dict[str, Any], out: Path) -> Path:
     _ours(ax, f"mean waist height in a cycle {1000 * hist[its[0]][c].mean():.1f} → {1000 * st.base[c, 2].mean():.1f} mm, "
               f"oscillation {1000 * np.ptp(st.base[c, 2]):.1f} mm", y=0.12)
     ax.set_title("Fig. 10 — height regulation by convergent calculation (HOAP-1)")
-    return _save(fig, out, "fig10_waist_height.png")
+    return save_figure(fig, out, "fig10_waist_height.png")
 
 
 def _supports(plan, c):
@@ -138,7 +139,7 @@ def fig11(data: dict[str, Any], out: Path) -> Path:
     a2.set_xlabel("time in one single support [s]")
     a2.set_ylabel("knee angle [deg]")
     a1.set_title("Fig. 11 — knee joint angle")
-    return _save(fig, out, "fig11_knee_angle.png")
+    return save_figure(fig, out, "fig11_knee_angle.png")
 
 
 def fig12(data: dict[str, Any], out: Path) -> Path:
@@ -165,7 +166,7 @@ def fig12(data: dict[str, Any], out: Path) -> Path:
     _ours(a2, f"max {1000 * eb.max():.1f} → {1000 * ea.max():.1f} mm, rms {1000 * np.sqrt(np.mean(eb ** 2)):.2f} → "
               f"{1000 * np.sqrt(np.mean(ea ** 2)):.2f} mm", y=0.75)
     a1.set_title("Fig. 12 — ZMP trajectory before and after")
-    return _save(fig, out, "fig12_zmp.png")
+    return save_figure(fig, out, "fig12_zmp.png")
 
 
 def fig13(data: dict[str, Any], out: Path) -> Path:
@@ -186,7 +187,7 @@ def fig13(data: dict[str, Any], out: Path) -> Path:
               f"{st.metrics['electrical_energy_cycle_J']:.1f} J, mechanical {sw.metrics['energy_cycle_J']:.2f} J → "
               f"{st.metrics['energy_cycle_J']:.2f} J")
     a1.set_title("Fig. 13 — total power consumption")
-    return _save(fig, out, "fig13_power.png")
+    return save_figure(fig, out, "fig13_power.png")
 
 
 def _index_figure(data, out, key, label, number, name, claim):
@@ -203,7 +204,7 @@ def _index_figure(data, out, key, label, number, name, claim):
     unit = " N m (support knee, rms)" if "torque" in key else " (mean over single support)"
     _ours(ax, f"{sw.metrics[mk]:.3f} → {st.metrics[mk]:.3f}{unit}", y=0.75)
     ax.set_title(f"Fig. {number} — {name}")
-    return _save(fig, out, f"fig{number}_{key}.png")
+    return save_figure(fig, out, f"fig{number}_{key}.png")
 
 
 def fig14(data, out):
@@ -232,7 +233,7 @@ def fig16(data, out):
     _ours(ax, f"rms {r(sw):.2f} → {r(st):.2f} N m, peak {sw.series['knee_torque_right_Nm'].max():.2f} → "
               f"{st.series['knee_torque_right_Nm'].max():.2f} N m", y=0.75)
     ax.set_title("Fig. 16 — torque at the knee joint of the right leg")
-    return _save(fig, out, "fig16_knee_torque.png")
+    return save_figure(fig, out, "fig16_knee_torque.png")
 
 
 def table1(data, out):
@@ -266,7 +267,7 @@ def table1(data, out):
           f"{k.min():.3f}–{k.max():.3f} N m/√W" if k.size else "of the servo map")
     _ours(ax, f"both patterns from the conventional low waist (COG {h0:.3f} m), 4 s cycle, 100 iterations; "
               f"Joule heat with k_m = τ_stall/√(V·I_stall) = {km}")
-    return _save(fig, out, "table1_energy.png")
+    return save_figure(fig, out, "table1_energy.png")
 
 
 FIGURES: dict[str, Figure] = {
