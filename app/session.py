@@ -488,31 +488,22 @@ class Session:
         if plan is None:
             self.notify("Nothing to export", "Wait for a plan first.", color="yellow", client=client)
             return False
+        from .errors import ExportViolationError
+        from .export import export_table, format_violations
+
         try:
-            from . import export as export_mod
-            export_fn = export_mod.export_table
-        except (ImportError, AttributeError):
-            self._export_note("Export is not available in this installation.", client)
+            result = export_table(robot, plan, fmt, rate_hz=float(rate_hz), allow_violations=bool(allow_violations))
+        except ExportViolationError as exc:  # the same list the command line prints
+            listing = format_violations(exc.violations, limit=5).replace("\n", "  \n")
+            self._export_note(f"Not exported: {listing}  \nSlow the walk or shorten the steps, "
+                              "or tick 'Allow violations'.", client)
             return False
-        try:
-            result = export_fn(robot, plan, fmt, rate_hz=float(rate_hz), allow_violations=bool(allow_violations))
         except Exception as exc:
-            violations = getattr(exc, "violations", None)
-            if violations is not None:
-                lines = [str(getattr(v, "message", v)) for v in list(violations)[:5]]
-                more = f" … and {len(violations) - 5} more" if len(violations) > 5 else ""
-                msg = (f"Not exported: {len(violations)} servo-limit violation(s). " + "; ".join(lines) + more +
-                       ". Slow the walk or shorten the steps, or tick 'Allow violations'.")
-            else:
-                msg = f"Not exported: {describe_error(exc)}"
-            self._export_note(msg, client)
+            self._export_note(f"Not exported: {describe_error(exc)}", client)
             return False
-        suffix = str(getattr(result, "filename_suffix", "") or f".{fmt}")
-        if not suffix.startswith(".") and not suffix.startswith("-"):
-            suffix = "." + suffix
-        self._send(f"{_safe(robot.name)}-{_safe(plan.planner)}{suffix}", bytes(result.data), client)
-        notes = [str(w) for w in list(getattr(result, "warnings", []) or [])]
-        n_viol = len(list(getattr(result, "violations", []) or []))
+        self._send(f"{_safe(robot.name)}-{_safe(plan.planner)}{result.filename_suffix}", result.data, client)
+        notes = list(result.warnings)
+        n_viol = len(result.violations)
         text = f"Exported {len(result.data)} bytes ({fmt}, {rate_hz:g} Hz)."
         if n_viol:
             text += f"  \n**Warning:** {n_viol} servo-limit violation(s) were allowed."
@@ -533,14 +524,10 @@ class Session:
         if plan is None:
             self.notify("Nothing to replay", "Wait for a plan first.", color="yellow", client=client)
             return False
+        from .replay import replay_html
+
         try:
-            from . import replay as replay_mod
-            replay_fn = replay_mod.replay_html
-        except (ImportError, AttributeError):
-            self._export_note("The HTML replay is not available in this installation.", client)
-            return False
-        try:
-            html = replay_fn(robot, plan)
+            html = replay_html(robot, plan)
         except Exception as exc:
             self._export_note(f"No replay: {describe_error(exc)}", client)
             return False

@@ -556,3 +556,22 @@ def test_a_child_process_plans_the_same_walk_and_returns_its_errors():
     finally:
         child.stop()
     assert not child.alive()
+
+
+def test_export_that_breaks_a_servo_limit_lists_the_violations_and_sends_nothing(tab):
+    import dataclasses
+
+    sent: list[tuple[str, bytes]] = []
+    tab._send = lambda name, data, client: sent.append((name, data))
+    plan = tab.plan
+    knee = tab.robot.column(tab.robot.legs["left"].knee)
+    q = plan.q.copy()
+    q[:, knee] = tab.robot.upper_limits[knee] + 0.3                              # beyond the servo's range
+    tab.plan = dataclasses.replace(plan, q=q)
+    try:
+        assert not tab.export_table("csv", 25.0, False)
+    finally:
+        tab.plan = plan
+    status = tab.panel.export_status.content
+    assert sent == [] and "Not done" in status
+    assert "violation(s) of servo limits" in status and tab.robot.legs["left"].knee in status
