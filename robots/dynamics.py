@@ -184,14 +184,24 @@ def split_wrench(force: np.ndarray, moment_o: np.ndarray, sole_l: np.ndarray, so
     t = (p[..., 0] - sole_r[..., 0]) * d[..., 0] + (p[..., 1] - sole_r[..., 1]) * d[..., 1]
     t = t / np.where(dd < 1e-18, 1.0, dd)
     alpha = np.where(dd < 1e-18, 0.5, np.clip(t, 0.0, 1.0))[..., None]
+    return _shared_at_cops(alpha, p, force, moment_o, sole_l, sole_r)
+
+
+def _shared_at_cops(alpha, p, force, moment_o, sole_l, sole_r):
+    """Left and right wrenches (force, moment about the origin) for the left share ``alpha``.
+
+    Each foot carries its share of the force and of the moment about the ZMP
+    ``p``, applied at its own centre of pressure: its sole centre shifted by
+    the ZMP's offset from the share-weighted point between the soles.
+    Broadcasts over leading frame axes (``alpha`` (..., 1)) or one frame.
+    """
     pbar = alpha * sole_l + (1 - alpha) * sole_r
     shift = p - pbar
     n_p = moment_o - np.cross(p, force)
     out = []
     for share, s in ((alpha, sole_l), (1.0 - alpha, sole_r)):
         f = share * force
-        cop = s + shift
-        out.append((f, share * n_p + np.cross(cop - s, f)))
+        out.append((f, share * n_p + np.cross(shift, f)))
     return out[0][0], out[0][1], out[1][0], out[1][1]
 
 
@@ -210,15 +220,7 @@ def _split_wrench_one(force: np.ndarray, moment_o: np.ndarray, sole_l: np.ndarra
     d = sole_l - sole_r
     dd = float(d[:2] @ d[:2])
     alpha = 0.5 if dd < 1e-18 else float(np.clip((p[:2] - sole_r[:2]) @ d[:2] / dd, 0.0, 1.0))
-    pbar = alpha * sole_l + (1 - alpha) * sole_r
-    shift = p - pbar
-    n_p = moment_o - np.cross(p, force)
-    out = []
-    for share, s in ((alpha, sole_l), (1.0 - alpha, sole_r)):
-        f = share * force
-        cop = s + shift
-        out.append((f, share * n_p + np.cross(cop - s, f)))
-    return out[0][0], out[0][1], out[1][0], out[1][1]
+    return _shared_at_cops(alpha, p, force, moment_o, sole_l, sole_r)
 
 
 def check_walk_inputs(robot: Any, base: np.ndarray, q: np.ndarray, dt: float, support: Sequence[str],
