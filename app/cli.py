@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -109,6 +110,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (UsageError, RobotError, PlannerError, PresetError, AppError) as exc:
         print(f"gait-designer: error: {_one_line(exc)}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except BrokenPipeError:
+        _quiet_stdout()
+        return EXIT_OK
     except OSError as exc:
         where = f" '{exc.filename}'" if getattr(exc, "filename", None) else ""
         print(f"gait-designer: error: cannot write or read{where}: {exc.strerror or exc}; check the path",
@@ -116,6 +120,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         return 130
+
+
+def _quiet_stdout() -> None:
+    """The reader of our output went away (``| head``): send what is still buffered nowhere, quietly."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())
 
 
 def _one_line(exc: BaseException) -> str:
@@ -209,11 +219,13 @@ def _check_out(path: Path) -> None:
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
-    from gait_designer.app.cli_simulate import check_rate, exit_status, simulate_and_report, write_sim_file
+    from gait_designer.app.cli_simulate import check_rate, exit_status, sim_rate, simulate_and_report, write_sim_file
     from gait_designer.app.fileio import write_atomic
 
     if args.simulate:
-        check_rate(args.rate, UsageError)
+        check_rate(sim_rate(args), UsageError)
+    else:
+        _check_no_sim_options(args)
     if args.out is not None:
         _check_out(args.out)
     robot, result = _make_plan(args)
@@ -227,6 +239,16 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     if args.out is not None:
         write_sim_file(args.out, result, check)
     return exit_status(check, EXIT_OK)
+
+
+def _check_no_sim_options(args: argparse.Namespace) -> None:
+    """``plan`` without ``--simulate``: the simulation's options would be ignored, so they are refused."""
+    given = [flag for flag, used in (("--rate", args.rate is not None),
+                                     ("--no-compliance-compensation", not args.compensation)) if used]
+    if given:
+        raise UsageError(f"{' and '.join(given)} only {'apply' if len(given) > 1 else 'applies'} to the "
+                         "simulation; add --simulate, or drop "
+                         f"{'them' if len(given) > 1 else 'it'} (export has its own --rate)")
 
 
 def summary_text(result: GaitPlan) -> str:

@@ -28,7 +28,7 @@ EXIT_FALLS = 4
 
 def add_sim_args(p: argparse.ArgumentParser) -> None:
     """``--rate`` and ``--no-compliance-compensation`` of a command that simulates."""
-    p.add_argument("--rate", type=float, default=50.0,
+    p.add_argument("--rate", type=float, default=None,
                    help="frames per second of the simulated servo table (default 50, as export)")
     add_compensation_arg(p)
 
@@ -37,6 +37,14 @@ def add_compensation_arg(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-compliance-compensation", dest="compensation", action="store_false",
                    help="command the planned angles as they are, without the servo-compliance feed-forward "
                         "(planned torque / servo stiffness + damping and armature terms)")
+
+
+DEFAULT_RATE_HZ = 50.0   # [Hz] the simulated table's frame rate when --rate is not given (export's default)
+
+
+def sim_rate(args: argparse.Namespace) -> float:
+    """The ``--rate`` of a simulating command, its default when not given."""
+    return DEFAULT_RATE_HZ if args.rate is None else float(args.rate)
 
 
 def check_rate(rate: float, usage_error: type[Exception]) -> None:
@@ -71,7 +79,7 @@ def simulate_and_report(robot: Robot, plan: GaitPlan, args: argparse.Namespace) 
     """Run the physics check of ``args`` (``rate``, ``compensation``) and print how it was run."""
     from gait_designer.app.physics_check import check_in_physics
 
-    check = check_in_physics(robot, plan, rate_hz=args.rate, compensation=args.compensation)
+    check = check_in_physics(robot, plan, rate_hz=sim_rate(args), compensation=args.compensation)
     r = check.result
     print(f"simulated {check.table.frames} frames at {check.rate_hz:g} Hz in {r.wall_s:.2f} s "
           f"({r.real_time_factor:.0f}x real time), servo-compliance compensation "

@@ -228,8 +228,15 @@ MK2 = RobotSpec(
     name="mk2", title="ESYS humanoid Mk.2: upper body, large arms, hip yaw, CFRP (static walk)", dof=19,
     info={"height_m": 0.380, "leg_length_m": 0.229, "mass_kg": 2.500, "source": _PAPER},
     servo=_rc(9.5, 0.052, 1.8),
-    leg=LegSpec(tread=0.086, hip_drop=0.062, thigh=0.0995, shank=0.0995, ankle_to_sole=0.030,
-                foot=(0.090, 0.065, 0.006), foot_mass=0.070, frame_depth=0.032, plate_thickness=0.003,
+    # tread: the paper gives none; it says Mk.2 "can perform static walk" but not a dynamic one, for "the
+    # lack ... of motor torque, especially in the hip" (and Mk.5's hips were narrowed "to reduce the torque
+    # requirement in the hip joints").  The support hip roll carries the torso and the swing leg hanging
+    # inboard of it, so its torque grows with the tread: with 86 mm every planner's single support needed
+    # 1.16-1.30x the 0.93 N m stall torque (measured by inverse dynamics) and every plan fell in simulation,
+    # i.e. not even a slow walk -- against the paper.  70 mm brings it to 1.03-1.07x at the peaks (mk1 and
+    # mk4 run at 0.96-1.06x), enough to walk, with little to spare.  The soles (60 mm wide) keep a 10 mm gap.
+    leg=LegSpec(tread=0.070, hip_drop=0.062, thigh=0.0995, shank=0.0995, ankle_to_sole=0.030,
+                foot=(0.090, 0.060, 0.006), foot_mass=0.070, frame_depth=0.032, plate_thickness=0.003,
                 thigh_plate_mass=0.030, shank_plate_mass=0.030, bracket_mass=0.012,
                 ranges={"hip_yaw": (-40, 40), "hip_roll": (-25, 35), "hip_pitch": (-70, 40), "knee": (-1, 125),
                         "ankle_pitch": (-45, 45), "ankle_roll": (-20, 20)}),
@@ -248,7 +255,7 @@ MK2 = RobotSpec(
     arms=ArmSpec(shoulder=(0.0, 0.066, 0.045), joints=("shoulder_pitch", "shoulder_roll", "elbow"),
                  upper_arm=0.085, forearm=0.095, plate=(0.030, 0.026), upper_mass=0.065, fore_mass=0.070,
                  hand=(0.030, 0.022, 0.030), hand_mass=0.050, ranges=_ARM_RANGES),
-    sole=(0.090, 0.065),
+    sole=(0.090, 0.060),
 )
 
 MK3 = RobotSpec(

@@ -1,5 +1,6 @@
 """The command line of the CONTRACT: listings, plan files, exit codes, whole-or-nothing output."""
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -161,6 +162,8 @@ def test_plan_simulate_adds_the_block_and_records_no_compensation(tmp_path, caps
     (["simulate", "--robot", "nosuch", "--planner", "sway"], "unknown robot"),
     (["simulate", *MK3_SWAY_4, "--rate", "0"], "--rate"),
     (["plan", *MK3_SWAY_4, "--simulate", "--rate", "nan"], "--rate"),
+    (["plan", *MK3_SWAY_4, "--rate", "40"], "add --simulate"),
+    (["plan", *MK3_SWAY_4, "--no-compliance-compensation"], "add --simulate"),
 ])
 def test_simulate_bad_input_exits_2(tmp_path, args, needle):
     out = tmp_path / "sim.json"
@@ -208,3 +211,15 @@ def test_export_compensation_pushes_a_joint_past_its_limit_exit_3(tmp_path):
     doc = json.loads(out.read_text())
     assert doc["compliance_compensation"]["enabled"] is False
     assert max(row[doc["joints"].index("l_knee")] for row in doc["frames"]) <= limit
+
+
+def test_a_closed_output_pipe_ends_quietly():
+    """``gait-designer planners | head -1``: the reader goes away first; no error, no traceback, status 0."""
+    read_end, write_end = os.pipe()
+    os.close(read_end)
+    try:
+        proc = subprocess.run([sys.executable, "-m", "gait_designer", "planners"], cwd=ROOT, stdout=write_end,
+                              stderr=subprocess.PIPE, text=True, timeout=120)
+    finally:
+        os.close(write_end)
+    assert proc.returncode == 0 and proc.stderr == "", proc.stderr

@@ -29,16 +29,11 @@ COP_ZMP_RMS_BOUND = 0.010   # [m] measured 0.0081 (mk3 sway)
 COP_ZMP_MAX_BOUND = 0.040   # [m] measured 0.031
 MATRIX_RMS_BOUND = 0.035    # [m] every walking matrix entry (measured up to ~0.03: vip, multiphase)
 PLANNERS = ("sway", "straight", "vip", "final-states", "double-support", "multiphase", "preview")
-MK2_HIP = ("Mk.2 (2.5 kg, 0.93 N m servos, level pelvis) needs 1.2-1.3x stall torque at the stance hip roll in "
-           "every single-support phase, whatever the timing: the pelvis stays level, so the torso (tread/2) and "
-           "the swing leg (tread) hang inboard of the stance hip; the paper: 'lack ... of motor torque, "
-           "especially in the hip'")
 VIP_SHORT = ("vip (n_steps 4) covers 0.64-0.79 of its distance on mk1/mk4/mk5: Eq. 11's sin² knee flexion leaves the "
              "swing sole 0-2 mm above the floor for the last ~90 ms of a step while it still moves forward; with the "
              "stance hip roll at its torque cap the waist rolls ~1.7 deg more to the swing side, the toe scuffs and "
              "the foot lands 70-110 ms early and 5-27 mm short (mk3, hoap1: <= 40 ms, they walk)")
 KNOWN: dict[tuple[str, str], str] = {
-    **{(name, "mk2"): MK2_HIP for name in PLANNERS},
     ("vip", "mk1"): VIP_SHORT, ("vip", "mk4"): VIP_SHORT, ("vip", "mk5"): VIP_SHORT,
     ("final-states", "mk4"): ("the same low swing sole as vip: the foot lands 0-150 ms early and up to 20 mm short, "
                               "each short landing leaves the next stance behind the plan and the torso tilt grows "

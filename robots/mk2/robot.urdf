@@ -7,7 +7,7 @@
     <inertial>
       <origin xyz="0 0 -0.00661016949" rpy="0 0 0"/>
       <mass value="0.236"/>
-      <inertia ixx="0.000355414802" ixy="0" ixz="0" iyy="0.000102194802" iyz="0" izz="0.00034282"/>
+      <inertia ixx="0.000290518802" ixy="0" ixz="0" iyy="0.000102194802" iyz="0" izz="0.000277924"/>
     </inertial>
     <visual name="pelvis_plate">
       <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -28,21 +28,21 @@
       <geometry><box size="0.04 0.038 0.02"/></geometry>
     </collision>
     <visual name="servo_l_hip_yaw">
-      <origin xyz="0 0.043 -0.021" rpy="0 0 0"/>
+      <origin xyz="0 0.035 -0.021" rpy="0 0 0"/>
       <geometry><box size="0.04 0.02 0.038"/></geometry>
       <material name="left_servo"><color rgba="0.08 0.2 0.5 1"/></material>
     </visual>
     <collision name="servo_l_hip_yaw">
-      <origin xyz="0 0.043 -0.021" rpy="0 0 0"/>
+      <origin xyz="0 0.035 -0.021" rpy="0 0 0"/>
       <geometry><box size="0.04 0.02 0.038"/></geometry>
     </collision>
     <visual name="servo_r_hip_yaw">
-      <origin xyz="0 -0.043 -0.021" rpy="0 0 0"/>
+      <origin xyz="0 -0.035 -0.021" rpy="0 0 0"/>
       <geometry><box size="0.04 0.02 0.038"/></geometry>
       <material name="right_servo"><color rgba="0.62 0.3 0.05 1"/></material>
     </visual>
     <collision name="servo_r_hip_yaw">
-      <origin xyz="0 -0.043 -0.021" rpy="0 0 0"/>
+      <origin xyz="0 -0.035 -0.021" rpy="0 0 0"/>
       <geometry><box size="0.04 0.02 0.038"/></geometry>
     </collision>
   </link>
@@ -193,16 +193,16 @@
     <inertial>
       <origin xyz="0 0 -0.027" rpy="0 0 0"/>
       <mass value="0.07"/>
-      <inertia ixx="2.48558333e-05" ixy="0" ixz="0" iyy="4.746e-05" iyz="0" izz="7.18958333e-05"/>
+      <inertia ixx="2.121e-05" ixy="0" ixz="0" iyy="4.746e-05" iyz="0" izz="6.825e-05"/>
     </inertial>
     <visual name="l_foot_plate">
       <origin xyz="0 0 -0.027" rpy="0 0 0"/>
-      <geometry><box size="0.09 0.065 0.006"/></geometry>
+      <geometry><box size="0.09 0.06 0.006"/></geometry>
       <material name="left_leg"><color rgba="0.16 0.4 0.85 1"/></material>
     </visual>
     <collision name="l_foot_plate">
       <origin xyz="0 0 -0.027" rpy="0 0 0"/>
-      <geometry><box size="0.09 0.065 0.006"/></geometry>
+      <geometry><box size="0.09 0.06 0.006"/></geometry>
     </collision>
   </link>
   <link name="l_sole">
@@ -354,16 +354,16 @@
     <inertial>
       <origin xyz="0 0 -0.027" rpy="0 0 0"/>
       <mass value="0.07"/>
-      <inertia ixx="2.48558333e-05" ixy="0" ixz="0" iyy="4.746e-05" iyz="0" izz="7.18958333e-05"/>
+      <inertia ixx="2.121e-05" ixy="0" ixz="0" iyy="4.746e-05" iyz="0" izz="6.825e-05"/>
     </inertial>
     <visual name="r_foot_plate">
       <origin xyz="0 0 -0.027" rpy="0 0 0"/>
-      <geometry><box size="0.09 0.065 0.006"/></geometry>
+      <geometry><box size="0.09 0.06 0.006"/></geometry>
       <material name="right_leg"><color rgba="0.95 0.52 0.12 1"/></material>
     </visual>
     <collision name="r_foot_plate">
       <origin xyz="0 0 -0.027" rpy="0 0 0"/>
-      <geometry><box size="0.09 0.065 0.006"/></geometry>
+      <geometry><box size="0.09 0.06 0.006"/></geometry>
     </collision>
   </link>
   <link name="r_sole">
@@ -564,7 +564,7 @@
   <joint name="l_hip_yaw" type="revolute">
     <parent link="waist"/>
     <child link="l_hip_yaw_link"/>
-    <origin xyz="0 0.043 -0.062" rpy="0 0 0"/>
+    <origin xyz="0 0.035 -0.062" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-0.6981317007977318" upper="0.6981317007977318" effort="0.932" velocity="11.6"/>
   </joint>
@@ -611,7 +611,7 @@
   <joint name="r_hip_yaw" type="revolute">
     <parent link="waist"/>
     <child link="r_hip_yaw_link"/>
-    <origin xyz="0 -0.043 -0.062" rpy="0 0 0"/>
+    <origin xyz="0 -0.035 -0.062" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-0.6981317007977318" upper="0.6981317007977318" effort="0.932" velocity="11.6"/>
   </joint>
