@@ -18,6 +18,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from gait_designer.app.cli_robot import add_robot_parser, cmd_robot
 from gait_designer.app.cli_simulate import EXIT_FALLS as EXIT_FALLS  # re-exported: exit status 4
 from gait_designer.app.cli_simulate import add_compensation_arg, add_sim_args
 from gait_designer.app.errors import AppError
@@ -76,6 +77,7 @@ def build_parser() -> argparse.ArgumentParser:
     replay = sub.add_parser("replay", help="write a self-contained HTML file that plays the walk in 3D")
     _plan_args(replay)
     replay.add_argument("--out", type=Path, required=True)
+    add_robot_parser(sub)
     return parser
 
 
@@ -324,6 +326,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 _COMMANDS = {
     "serve": _cmd_serve, "robots": _cmd_robots, "planners": _cmd_planners,
     "plan": _cmd_plan, "export": _cmd_export, "replay": _cmd_replay, "simulate": _cmd_simulate,
+    "robot": cmd_robot,
 }
 
 

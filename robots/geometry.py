@@ -23,19 +23,20 @@ from __future__ import annotations
 
 import functools
 import math
-import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
+import defusedxml.ElementTree as SafeET
 import numpy as np
 import pinocchio as pin
+from defusedxml import DefusedXmlException
 
 from gait_designer.robots.errors import KinematicsError, RobotError
 from gait_designer.robots.model import Robot
 
 __all__ = [
-    "Visual", "crouch_com_height", "crouch_configuration", "hip_pitch_joint", "leg_length", "standing_height",
-    "standing_waist_height", "urdf_visuals", "visual_z_range",
+    "Visual", "crouch_com_height", "crouch_configuration", "hip_pitch_joint", "leg_length", "shape_points",
+    "standing_height", "standing_waist_height", "urdf_shapes", "urdf_visuals", "visual_z_range",
 ]
 
 
@@ -92,15 +93,15 @@ def _mesh_vertices(path: Path | None, scale: tuple[float, ...]) -> np.ndarray | 
 
 
 @functools.lru_cache(maxsize=64)
-def _visuals_cached(urdf_path: str, _mtime: int) -> tuple[Visual, ...]:
+def _visuals_cached(urdf_path: str, _mtime: int, kind: str = "visual") -> tuple[Visual, ...]:
     try:
-        root = ET.parse(urdf_path).getroot()
-    except (ET.ParseError, OSError) as exc:
-        raise RobotError(f"cannot read the URDF visuals ({exc})", path=urdf_path) from None
+        root = SafeET.parse(urdf_path).getroot()
+    except (SafeET.ParseError, DefusedXmlException, OSError) as exc:
+        raise RobotError(f"cannot read the URDF {kind}s ({exc})", path=urdf_path) from None
     urdf_dir = Path(urdf_path).parent
     visuals: list[Visual] = []
     for link in root.iter("link"):
-        for vis in link.findall("visual"):
+        for vis in link.findall(kind):
             origin = vis.find("origin")
             xyz = np.asarray(_floats(origin.get("xyz") if origin is not None else None, 3))
             rot = _rpy_matrix(_floats(origin.get("rpy") if origin is not None else None, 3))
@@ -126,6 +127,31 @@ def urdf_visuals(robot: Robot) -> tuple[Visual, ...]:
     """The visuals of the robot's URDF (parsed once per file version)."""
     path = robot.urdf_path
     return _visuals_cached(str(path), path.stat().st_mtime_ns)
+
+
+def urdf_shapes(urdf_path: Path, kind: str = "collision") -> tuple[Visual, ...]:
+    """The ``<collision>`` (or ``<visual>``) shapes of a URDF file, as :class:`Visual` records."""
+    if kind not in ("collision", "visual"):
+        raise ValueError(f"kind must be 'collision' or 'visual', got {kind!r}")
+    return _visuals_cached(str(urdf_path), Path(urdf_path).stat().st_mtime_ns, kind)
+
+
+def shape_points(shape: Visual) -> np.ndarray:
+    """Points ``(K, 3)`` [m] of a shape in its link's frame that bound it: box corners, a cylinder's rims
+    (16 points each), a sphere's six poles, a mesh's vertices (its origin when the mesh did not load)."""
+    if shape.shape == "box":
+        half = np.asarray(shape.size, dtype=float) / 2
+        local = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * half
+    elif shape.shape == "cylinder":
+        r, h = shape.size
+        a = np.linspace(0.0, 2 * math.pi, 16, endpoint=False)
+        rim = np.stack([r * np.cos(a), r * np.sin(a)], axis=1)
+        local = np.concatenate([np.c_[rim, np.full(16, -h / 2)], np.c_[rim, np.full(16, h / 2)]])
+    elif shape.shape == "sphere":
+        local = np.vstack([np.eye(3), -np.eye(3)]) * shape.size[0]
+    else:
+        local = shape.vertices if shape.vertices is not None else np.zeros((1, 3))
+    return shape.xyz + local @ shape.rotation.T
 
 
 def _zero_pose(robot: Robot) -> tuple[pin.Model, pin.Data]:

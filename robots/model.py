@@ -202,7 +202,7 @@ def _build(folder: Path) -> Robot:
     urdf_path = _urdf_path_of(toml_path, data)
     if not urdf_path.is_file():
         raise RobotError(f"the URDF '{urdf_path}' does not exist", path=toml_path, key="urdf")
-    model, locked = _pinocchio_model(urdf_path)
+    model, locked = pinocchio_model(urdf_path)
     joint_names = tuple(model.names[2:])  # names[0] is the universe, names[1] the free-flyer root
     legs = {side: _leg(toml_path, data, side, model, joint_names) for side in SIDES}
     sole_length, sole_width = _sole(toml_path, data)
@@ -223,7 +223,61 @@ def _build(folder: Path) -> Robot:
     )
 
 
-def _pinocchio_model(urdf_path: Path) -> tuple[pin.Model, tuple[str, ...]]:
+URDF_MAX_BYTES = 20_000_000   # [bytes] a larger URDF is refused (meshes are separate files)
+
+
+def check_urdf_xml(urdf_path: Path) -> None:
+    """Refuse a URDF that is too large or whose XML declares a DTD or entities (parsed with defusedxml)."""
+    import defusedxml.ElementTree as SafeET
+    from defusedxml import DefusedXmlException
+
+    size = urdf_path.stat().st_size
+    if size > URDF_MAX_BYTES:
+        raise RobotError(f"the URDF is {size / 1e6:.1f} MB, over the {URDF_MAX_BYTES / 1e6:.0f} MB cap; "
+                         "move meshes out of it", path=urdf_path)
+    try:
+        root = SafeET.parse(str(urdf_path)).getroot()
+    except DefusedXmlException:
+        raise RobotError("the URDF declares a DTD or XML entities, which are refused; remove the <!DOCTYPE> "
+                         "and <!ENTITY> lines", path=urdf_path) from None
+    except SafeET.ParseError as exc:
+        raise RobotError(f"the URDF is not well-formed XML ({exc}); fix it", path=urdf_path) from None
+    if root.tag != "robot":
+        raise RobotError(f"expected a <robot> root element, found <{root.tag}>", path=urdf_path)
+    _check_tree(urdf_path, root)
+
+
+def _check_tree(urdf_path: Path, root: Any) -> None:
+    """The links and joints form one tree: known links, one parent per link, one root, no loop."""
+    links = [el.get("name") for el in root.findall("link")]
+    parent_of: dict[str, str] = {}
+    for joint in root.findall("joint"):
+        name = joint.get("name")
+        parent, child = joint.find("parent"), joint.find("child")
+        if parent is None or child is None or parent.get("link") not in links or child.get("link") not in links:
+            raise RobotError(f"joint '{name}' must name an existing <parent link> and <child link>", path=urdf_path)
+        if child.get("link") in parent_of:
+            raise RobotError(f"link '{child.get('link')}' has two parent joints; a URDF is a tree", path=urdf_path)
+        parent_of[child.get("link")] = parent.get("link")
+    roots = [link for link in links if link not in parent_of]
+    if len(roots) != 1:
+        raise RobotError(f"expected one root link, found {len(roots)} ({', '.join(roots) or 'a loop'}); a URDF is a "
+                         "tree", path=urdf_path)
+    for link in links:
+        seen = set()
+        while link in parent_of:
+            if link in seen:
+                raise RobotError(f"the joints around link '{link}' form a loop; a URDF is a tree", path=urdf_path)
+            seen.add(link)
+            link = parent_of[link]
+
+
+def pinocchio_model(urdf_path: Path) -> tuple[pin.Model, tuple[str, ...]]:
+    """The URDF as a pinocchio model with a free-flyer root, and the joints locked at zero (not 1-DOF).
+
+    The XML is checked first (:func:`check_urdf_xml`).  Raises :class:`RobotError` naming the file.
+    """
+    check_urdf_xml(urdf_path)
     try:
         model = pin.buildModelFromUrdf(str(urdf_path), pin.JointModelFreeFlyer())
     except Exception as exc:  # pinocchio raises plain ValueError/RuntimeError with a parser message
@@ -272,8 +326,28 @@ def _leg(path: Path, data: dict[str, Any], side: str, model: pin.Model, joint_na
     if not isinstance(sole, str) or not model.existFrame(sole):
         raise RobotError(f"expected the name of a URDF link or frame at the sole centre, got {sole!r}",
                          path=path, key=f"{key}.sole_frame")
+    if "sole_xyz" in table or "sole_rpy" in table:
+        sole = _add_sole_frame(path, table, key, model, side, sole)
     return Leg(side=side, joints=tuple(joints), sole_frame=sole,
                columns=tuple(joint_names.index(j) for j in joints), frame_id=int(model.getFrameId(sole)))
+
+
+def _triple(path: Path, table: dict[str, Any], key: str, name: str) -> np.ndarray:
+    value = table.get(name, [0.0, 0.0, 0.0])
+    if (not isinstance(value, list) or len(value) != 3
+            or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value)):
+        raise RobotError(f"expected a list of three numbers, got {value!r}", path=path, key=f"{key}.{name}")
+    return np.asarray(value, dtype=float)
+
+
+def _add_sole_frame(path: Path, table: dict[str, Any], key: str, model: pin.Model, side: str, link: str) -> str:
+    """A frame ``<side>_sole_centre`` placed at ``sole_xyz`` [m] / ``sole_rpy`` [rad] in the frame ``link``."""
+    xyz, rpy = _triple(path, table, key, "sole_xyz"), _triple(path, table, key, "sole_rpy")
+    parent = model.frames[model.getFrameId(link)]
+    placement = parent.placement * pin.SE3(pin.rpy.rpyToMatrix(*rpy), xyz)
+    name = f"{side}_sole_centre"
+    model.addFrame(pin.Frame(name, parent.parentJoint, model.getFrameId(link), placement, pin.FrameType.OP_FRAME))
+    return name
 
 
 def _sole(path: Path, data: dict[str, Any]) -> tuple[float, float]:

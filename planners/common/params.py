@@ -162,12 +162,15 @@ def shared(name: str, **changes: Any) -> Param:
 
 
 def _stand_com_height(robot: Robot) -> float:
-    """The robot's standing COG height [m] from its robot.toml, the default of ``com_height``."""
-    value = getattr(robot, "stand_com_height", None)
-    if value is None:
-        raise ParamError(f"robot '{robot.name}' has no [stand] com_height in its robot.toml; "
-                         "add one or pass --set com_height=...")
-    return float(value)
+    """The robot's standing COG height [m], the default of ``com_height``: its robot.toml's ``[stand]
+    com_height``, else derived from the model (``robots.stand.stand_com_height``)."""
+    from gait_designer.robots.errors import RobotError
+    from gait_designer.robots.stand import stand_com_height
+
+    try:
+        return stand_com_height(robot)
+    except RobotError as exc:
+        raise ParamError(f"{exc}; or pass --set com_height=...") from None
 
 
 SHARED: dict[str, Param] = {p.name: p for p in (
@@ -177,7 +180,8 @@ SHARED: dict[str, Param] = {p.name: p for p in (
     Param("sway_width", "Sway width", 0.03, 0.0, 0.12, 0.002, "m",
           "peak-to-peak lateral sway of the centre of gravity (Kurazume Sec. II)"),
     Param("com_height", "COG height", 0.17, 0.05, 0.6, 0.001, "m",
-          "height of the centre of gravity for the pendulum models; default: the robot's [stand] com_height",
+          "height of the centre of gravity for the pendulum models; default: the robot's [stand] com_height, "
+          "else its standing pose's",
           robot_default=_stand_com_height),
     Param("double_support_ratio", "Double support", 0.2, 0.0, 0.6, 0.02, "",
           "fraction of each step spent on both feet"),

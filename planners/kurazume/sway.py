@@ -34,17 +34,14 @@ from gait_designer.planners.kurazume.convergent import (
 )
 from gait_designer.planners.kurazume.sway_compensation import SwayTrajectory, natural_sway_width, sway_compensation
 from gait_designer.robots import Robot
-from gait_designer.robots.geometry import crouch_com_height
+from gait_designer.robots.stand import stand_com_height
 
 REFERENCE_TOLERANCE = 1e-4   # [m] a reference ZMP farther than this outside the support polygon is reported
 
 
 def _default_sway_width(robot: Robot) -> float:
     """The natural sway width for the robot's tread and standing COG height at the default step period [m]."""
-    height = robot.stand_com_height
-    if height is None:
-        height = crouch_com_height(robot)
-    return natural_sway_width(com_height=float(height), step_period=float(SHARED["step_period"].default),
+    return natural_sway_width(com_height=stand_com_height(robot), step_period=float(SHARED["step_period"].default),
                               double_support_ratio=float(SHARED["double_support_ratio"].default), tread=robot.tread)
 
 

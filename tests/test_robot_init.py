@@ -1,0 +1,170 @@
+"""``gait-designer robot init``: robot folders from URDFs in other makers' conventions (tests/data/variants).
+
+The variants are written by ``tests/data/make_variants.py`` from mk3: renamed joints with negated axes, a
+root link above the waist, fixed joints inside the legs, feet meshes by ``package://``, pitch-before-roll
+hips and roll-before-pitch ankles, arms with a head on a continuous joint and a mimic finger.  Their twin
+``conventional`` is mk3 without its sole links, so every sole frame there is inferred too.
+"""
+from __future__ import annotations
+
+import dataclasses
+import shutil
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from gait_designer.app.cli import main
+from gait_designer.robots import SHIPPED_ROBOTS, load_robot
+from gait_designer.robots.kinematics import frame_poses
+from gait_designer.robots.robot_init import infer_robot
+from gait_designer.robots.stand import stand_com_height
+
+ROOT = Path(__file__).resolve().parent.parent
+VARIANTS = ROOT / "tests" / "data" / "variants"
+SAME_AS_TWIN = ("renamed_negated", "torso_root", "fixed_in_legs", "package_meshes")
+IK_PLANNERS = ("sway", "straight", "preview")
+ROLES6 = ("yaw", "roll", "pitch", "pitch", "pitch", "roll")
+
+
+def _init(tmp_path: Path, variant: str, *extra: str) -> Path:
+    out = tmp_path / variant
+    assert main(["robot", "init", str(VARIANTS / variant), "--out", str(out), *extra]) == 0
+    return out
+
+
+@pytest.fixture(scope="module")
+def folders(tmp_path_factory) -> dict[str, Path]:
+    base = tmp_path_factory.mktemp("variants")
+    return {v.name: _init(base, v.name) for v in sorted(VARIANTS.iterdir()) if v.is_dir()}
+
+
+@pytest.mark.parametrize("variant", ["conventional", *SAME_AS_TWIN, "roll_before_pitch", "arms_head"])
+def test_init_writes_a_robot_toml_that_loads_with_the_legs_and_soles(folders, variant):
+    robot = load_robot(folders[variant])
+    doc = tomllib.loads((folders[variant] / "robot.toml").read_text())
+    assert "stand" not in doc and robot.stand_com_height is None
+    assert (robot.sole_length, robot.sole_width) == pytest.approx((0.075, 0.060), abs=1e-6)
+    twin = load_robot(folders["conventional"])
+    for side in ("left", "right"):
+        assert np.allclose(robot.zero_pose_soles[side] - _root_offset(robot),
+                           twin.zero_pose_soles[side], atol=1e-9), side
+    inferred = infer_robot(next((VARIANTS / variant).glob("*.urdf")))
+    expected = ("yaw", "pitch", "roll", "pitch", "roll", "pitch") if variant == "roll_before_pitch" else ROLES6
+    assert inferred.legs["left"].roles == expected
+    if variant == "renamed_negated":
+        assert set(inferred.legs["left"].signs) == {-1}
+
+
+def _root_offset(robot) -> np.ndarray:
+    """Where the mk3 waist origin lies in the root link's frame (the torso_root variant puts the root above it)."""
+    return np.array([-0.01, 0.0, -0.04]) if robot.name == "torso_root" else np.zeros(3)
+
+
+def test_the_derived_standing_height_equals_the_shipped_one():
+    """robots.stand derives what scripts/build_models.py wrote into the shipped [stand] (same ratio, 0.93)."""
+    for name in SHIPPED_ROBOTS:
+        robot = load_robot(name)
+        derived = stand_com_height(dataclasses.replace(robot, stand_com_height=None))
+        assert derived == pytest.approx(robot.stand_com_height, abs=6e-4), name
+
+
+@pytest.mark.parametrize("variant", SAME_AS_TWIN)
+@pytest.mark.parametrize("planner", IK_PLANNERS)
+def test_a_variant_walks_exactly_as_its_conventional_twin(folders, variant, planner):
+    from gait_designer.planners import plan
+
+    a = plan(load_robot(folders["conventional"]), planner, {"n_steps": 4})
+    b = plan(load_robot(folders[variant]), planner, {"n_steps": 4})
+    assert np.abs(a.com - b.com).max() < 1e-6
+    for side in ("left", "right"):
+        assert np.abs(a.feet[side] - b.feet[side]).max() < 1e-6
+    assert b.metrics["zmp_margin_min_m"] == pytest.approx(a.metrics["zmp_margin_min_m"], abs=1e-6)
+
+
+@pytest.mark.parametrize("variant", ["roll_before_pitch", "arms_head"])
+def test_other_layouts_plan_cleanly_with_the_ik_planners(folders, variant):
+    from gait_designer.planners import plan
+
+    robot = load_robot(folders[variant])
+    for planner in IK_PLANNERS:
+        p = plan(robot, planner, {"n_steps": 4})
+        assert p.metrics["zmp_margin_min_m"] >= 0.003, (planner, p.metrics["zmp_margin_min_m"])
+        assert p.metrics["sole_error_max_m"] < 1e-4, planner
+
+
+def test_the_sole_frame_of_an_inferred_robot_sits_on_the_foots_lowest_face(folders):
+    robot = load_robot(folders["renamed_negated"])
+    ids = [robot.legs[s].frame_id for s in ("left", "right")]
+    R, p = frame_poses(robot, ids, np.array([[0, 0, 0, 1, 0, 0, 0.0]]), np.zeros((1, robot.dof)))
+    assert np.allclose(R[0], np.eye(3), atol=1e-9)
+    assert p[0, :, 2] == pytest.approx([-0.062 - 0.0905 * 2 - 0.03] * 2, abs=1e-9)
+
+
+def test_servo_map_from_the_urdf_limits(tmp_path):
+    out = _init(tmp_path, "conventional", "--servo", "dynamixel-x")
+    robot = load_robot(out)
+    assert [robot.servos[j].id for j in robot.legs["left"].joints] == [1, 2, 3, 4, 5, 6]
+    knee = robot.servos["l_knee"]
+    assert (knee.min_deg, knee.max_deg) == pytest.approx((-1.0, 125.0), abs=1e-3)
+    assert knee.stall_torque_Nm == pytest.approx(0.932) and knee.max_speed_rad_s == pytest.approx(11.6)
+
+
+def _urdf(tmp_path: Path, name: str, text: str) -> Path:
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+ONE_LEG = """<robot name="one_leg"><link name="base"/>
+  <link name="a"><inertial><mass value="1"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/>
+  </inertial></link>
+  <joint name="j" type="revolute"><parent link="base"/><child link="a"/><axis xyz="0 1 0"/>
+  <limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"""
+LAUGHS = """<?xml version="1.0"?><!DOCTYPE robot [<!ENTITY a "aaaaaaaaaa"><!ENTITY b "&a;&a;&a;&a;&a;&a;&a;&a;">]>
+<robot name="&b;"><link name="base"/></robot>"""
+LOOP = """<robot name="loop"><link name="a"/><link name="b"/>
+  <joint name="j1" type="fixed"><parent link="a"/><child link="b"/></joint>
+  <joint name="j2" type="fixed"><parent link="b"/><child link="a"/></joint></robot>"""
+
+
+@pytest.mark.parametrize(("name", "text", "needle"), [
+    ("one_leg.urdf", ONE_LEG, "leg"),
+    ("laughs.urdf", LAUGHS, "entities"),
+    ("loop.urdf", LOOP, "URDF"),
+    ("malformed.urdf", "<robot name='x'><link name='a'></robot>", "XML"),
+])
+def test_bad_urdfs_exit_2_with_one_line_and_nothing_written(tmp_path, name, text, needle):
+    urdf = _urdf(tmp_path, name, text)
+    out = tmp_path / "out"
+    proc = subprocess.run([sys.executable, "-m", "gait_designer", "robot", "init", str(urdf), "--out", str(out)],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2, proc.stderr
+    assert needle in proc.stderr and len(proc.stderr.strip().splitlines()) == 1 and "Traceback" not in proc.stderr
+    assert not out.exists()
+
+
+def test_an_existing_robot_toml_is_kept_without_force(tmp_path):
+    folder = tmp_path / "bot"
+    shutil.copytree(VARIANTS / "conventional", folder)
+    assert main(["robot", "init", str(folder)]) == 0
+    before = (folder / "robot.toml").read_text()
+    assert main(["robot", "init", str(folder)]) == 2
+    assert (folder / "robot.toml").read_text() == before
+    assert main(["robot", "init", str(folder), "--force", "--servo", "pwm"]) == 0
+    assert "[servos.l_knee]" in (folder / "robot.toml").read_text()
+
+
+@pytest.mark.parametrize("name", SHIPPED_ROBOTS)
+def test_init_on_a_shipped_urdf_finds_its_robot_toml(tmp_path, name):
+    """Round trip: the legs, sole frames and sole of every shipped robot.toml, read back from its URDF alone."""
+    shipped = load_robot(name)
+    inferred = infer_robot(shipped.urdf_path)
+    for side in ("left", "right"):
+        assert inferred.legs[side].joints == shipped.legs[side].joints
+        frame = inferred.legs[side].sole_frame
+        assert frame == shipped.legs[side].sole_frame, (frame, shipped.legs[side].sole_frame)
+    assert (inferred.sole_length, inferred.sole_width) == pytest.approx((shipped.sole_length, shipped.sole_width))
