@@ -51,6 +51,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     planners = sub.add_parser("planners", help="list the planners and their parameters")
     planners.add_argument("--json", action="store_true", help="print JSON")
+    planners.add_argument("--robot", help="give the defaults and ranges for this robot's size (name or folder)")
 
     plan = sub.add_parser("plan", help="plan a walk and write the gait-plan/1 file")
     _plan_args(plan)
@@ -168,14 +169,16 @@ def _cmd_robots(args: argparse.Namespace) -> int:
 
 def _cmd_planners(args: argparse.Namespace) -> int:
     from gait_designer.planners import all_planners
+    from gait_designer.robots import load_robot
 
+    robot = load_robot(args.robot) if args.robot else None
     specs = all_planners()
     if args.json:
-        print(json.dumps([p.to_json() for p in specs], indent=2, ensure_ascii=False))
+        print(json.dumps([p.to_json_for(robot) for p in specs], indent=2, ensure_ascii=False))
         return EXIT_OK
     for p in specs:
         print(f"{p.name}: {p.summary}")
-        for param in p.params:
+        for param in p.params_for(robot):
             if param.is_choice:
                 rng = "{" + ", ".join(param.choices or ()) + "}"
             else:

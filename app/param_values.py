@@ -12,7 +12,7 @@ from gait_designer.robots import Robot
 def defaults(spec: Planner, robot: Robot) -> dict[str, Any]:
     """Every parameter's default for ``robot`` (the planner's own default where the robot's cannot be computed)."""
     out = {}
-    for p in spec.params:
+    for p in spec.params_for(robot):
         try:
             out[p.name] = p.default_for(robot)
         except PlannerError:
@@ -23,7 +23,7 @@ def defaults(spec: Planner, robot: Robot) -> dict[str, Any]:
 def carried_over(spec: Planner, robot: Robot, source: Mapping[str, Any]) -> dict[str, Any]:
     """The defaults of ``spec``, with the valid values of parameters of the same name taken from ``source``."""
     out = defaults(spec, robot)
-    for p in spec.params:
+    for p in spec.params_for(robot):
         if p.name in source:
             try:
                 out[p.name] = p.coerce(source[p.name])
@@ -33,10 +33,17 @@ def carried_over(spec: Planner, robot: Robot, source: Mapping[str, Any]) -> dict
 
 
 def follow_robot(spec: Planner, values: Mapping[str, Any], old: Robot, new: Robot) -> dict[str, Any]:
-    """``values`` for robot ``new``: robot-dependent defaults follow the robot unless the user changed them."""
+    """``values`` for robot ``new``: defaults that depend on the robot (its model or its size) follow it unless the
+    user changed them; a value outside the new robot's range takes its default."""
     out = dict(values)
     old_defaults, new_defaults = defaults(spec, old), defaults(spec, new)
-    for p in spec.params:
-        if p.robot_default is not None and out.get(p.name) == old_defaults.get(p.name):
+    for p in spec.params_for(new):
+        dependent = p.robot_default is not None or bool(p.scale)
+        if dependent and out.get(p.name) == old_defaults.get(p.name):
             out[p.name] = new_defaults[p.name]
+        elif p.name in out:
+            try:
+                out[p.name] = p.coerce(out[p.name])
+            except PlannerError:
+                out[p.name] = new_defaults[p.name]
     return out

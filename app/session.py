@@ -91,7 +91,7 @@ class Session:
             self.panel = Panel(target.gui, robot_labels=context.robots.labels, robot_label=robot_label,
                                planners=context.planners, planner=planner, help_topics=context.help_topics,
                                presets=list(context.presets), robot=self.robot)
-            self.panel.show_params(self.spec.params, pvals.defaults(self.spec, self.robot))
+            self.panel.show_params(self.spec.params_for(self.robot), pvals.defaults(self.spec, self.robot))
             self.panel.show_summary(self._summary())
             self.sim = SimControl(self._lock, target, self.robot, self.panel, context.simulator, key, self._gone,
                                   lambda: self.playback.time)
@@ -238,7 +238,7 @@ class Session:
             self.spec, self.planner_name = spec, name
             self.sequencer.start_over()
             self.panel.show_planner(name)
-            self.panel.show_params(spec.params, new)
+            self.panel.show_params(spec.params_for(self.robot), new)
             self.panel.show_summary(self._summary())
         if replan:
             self.request_plan()
@@ -258,6 +258,7 @@ class Session:
                 self.panel.show_robot(self.robot_label)
                 return
             values = pvals.follow_robot(self.spec, self.panel.param_values(), self.robot, robot)
+            resized = self.spec.params_for(robot) != self.spec.params_for(self.robot)
             self.scene.remove()
             self.sim.clear(robot=robot)
             self.robot, self.robot_label = robot, label
@@ -265,7 +266,10 @@ class Session:
             self.scene = PlanScene(self.target, robot)
             self.scene.set_visible(**self._visible)
             self.plan = None
-            self.panel.show_param_values(values)
+            if resized:     # another size: the sliders get this robot's ranges (planners.common.params.params_for)
+                self.panel.show_params(self.spec.params_for(robot), values)
+            else:
+                self.panel.show_param_values(values)
             self.panel.show_robot(label, robot)
             self.panel.show_summary(self._summary())
             self._camera_pending = True

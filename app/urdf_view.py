@@ -10,6 +10,7 @@ import yourdfpy
 from viser.extras import ViserUrdf
 
 from gait_designer.app.viser_internals import urdf_joint_frames
+from gait_designer.robots.geometry import resolve_mesh
 from gait_designer.robots.rotations import axis_angle_quat, matrix_to_quat, quat_multiply
 
 #: per-frame poses of the moving joints: (N, K, 4) wxyz and (N, K, 3) positions
@@ -25,27 +26,12 @@ def load_urdf(urdf_path: Path) -> yourdfpy.URDF:
 
 
 def resolve_mesh_path(fname: str, folder: Path) -> str:
-    """A mesh file name of a URDF → a path beside the URDF.
-
-    ``package://pkg/meshes/a.stl`` is looked up as ``meshes/a.stl`` and
-    ``pkg/meshes/a.stl`` under the URDF's folder and its parent; other names
-    relative to the folder.  Unresolved names are returned unchanged (yourdfpy
-    then skips that mesh with a warning).
-    """
-    folder = Path(folder)
-    text = str(fname)
-    for prefix in ("package://", "file://"):
-        if text.startswith(prefix):
-            rest = text[len(prefix):]
-            parts = Path(rest).parts
-            candidates = [folder / rest, folder.parent / rest]
-            if len(parts) > 1:
-                candidates.insert(0, folder / Path(*parts[1:]))
-            for c in candidates:
-                if c.is_file():
-                    return str(c)
-            break
-    return yourdfpy.filename_handler_magic(text, dir=str(folder))
+    """A mesh file name of a URDF → a file, by the resolver the robot model uses
+    (:func:`gait_designer.robots.geometry.resolve_mesh`: ``package://`` names in the URDF's folder and a few
+    ancestors, other names relative to it).  Unresolved names are returned unchanged (yourdfpy then skips
+    that mesh with a warning)."""
+    found = resolve_mesh(str(fname), Path(folder))
+    return str(found) if found is not None else str(fname)
 
 
 class UrdfPoser:

@@ -44,18 +44,26 @@ def websocket_interface(owner: viser.ViserServer | viser.ClientHandle) -> Any:
     return owner._websock_server if isinstance(owner, viser.ViserServer) else owner._websock_connection
 
 
-def limit_uploads(owner: viser.ViserServer | viser.ClientHandle, max_bytes: int) -> None:
+def limit_uploads(owner: viser.ViserServer | viser.ClientHandle, max_bytes: int) -> dict[str, int]:
     """Drop uploads to ``owner``'s GUI that declare more than ``max_bytes``, before any part is kept.
 
-    (The size of a finished upload is checked again by whoever reads it.)
+    Returns the per-input allowances: ``caps[component_uuid(handle)] = n`` lets that upload button take up to
+    ``n`` bytes instead.  (The size of a finished upload is checked again by whoever reads it.)
     """
     states = upload_states(owner)
+    caps: dict[str, int] = {}
 
     def refuse(client_id: int, message: _messages.FileTransferStartUpload) -> None:
-        if message.size_bytes > max_bytes:
+        if message.size_bytes > caps.get(message.source_component_uuid, max_bytes):
             states.pop(message.transfer_uuid, None)
 
     websocket_interface(owner).register_handler(UPLOAD_START, refuse)
+    return caps
+
+
+def component_uuid(handle: Any) -> str:
+    """The wire id of a GUI input (what an upload's ``source_component_uuid`` names)."""
+    return handle._impl.uuid
 
 
 def urdf_joint_frames(viewer: ViserUrdf) -> list[tuple[Any, viser.SceneNodeHandle]]:

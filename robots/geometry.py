@@ -35,8 +35,8 @@ from gait_designer.robots.errors import KinematicsError, RobotError
 from gait_designer.robots.model import Robot
 
 __all__ = [
-    "Visual", "crouch_com_height", "crouch_configuration", "hip_pitch_joint", "leg_length", "shape_points",
-    "standing_height", "standing_waist_height", "urdf_shapes", "urdf_visuals", "visual_z_range",
+    "Visual", "crouch_com_height", "crouch_configuration", "hip_pitch_joint", "leg_length", "resolve_mesh",
+    "shape_points", "standing_height", "standing_waist_height", "urdf_shapes", "urdf_visuals", "visual_z_range",
 ]
 
 
@@ -52,6 +52,9 @@ class Visual:
     vertices: np.ndarray | None = None  # mesh vertices in the visual frame (scaled), when loadable
 
 
+MESH_SEARCH_DEPTH = 4   # ancestor folders of the URDF searched for package:// meshes
+
+
 def _floats(text: str | None, n: int, default: float = 0.0) -> tuple[float, ...]:
     if text is None:
         return (default,) * n
@@ -63,14 +66,16 @@ def _rpy_matrix(rpy: tuple[float, ...]) -> np.ndarray:
     return np.asarray(pin.rpy.rpyToMatrix(*rpy))
 
 
-def _resolve_mesh(filename: str, urdf_dir: Path) -> Path | None:
-    """``package://pkg/rest`` -> beside the URDF (``rest``, ``pkg/rest``, ``../pkg/rest``); plain paths relative
-    to it."""
+def resolve_mesh(filename: str, urdf_dir: Path) -> Path | None:
+    """A mesh file of the URDF: ``package://pkg/rest`` is looked for in the URDF's folder and its ancestors (a
+    folder named ``pkg`` holding ``rest``, or ``rest`` / ``pkg/rest`` below one), up to ``MESH_SEARCH_DEPTH``
+    levels up; a plain path is relative to the URDF's folder."""
     name = filename[len("file://"):] if filename.startswith("file://") else filename
     if name.startswith("package://"):
-        rest = name[len("package://"):]
-        tail = rest.partition("/")[2]
-        candidates = [urdf_dir / tail, urdf_dir / rest, urdf_dir.parent / rest, urdf_dir.parent / tail]
+        pkg, _, rest = name[len("package://"):].partition("/")
+        folders = [urdf_dir, *list(urdf_dir.parents)[:MESH_SEARCH_DEPTH]]
+        candidates = [c for a in folders for c in ((a / rest) if a.name == pkg else None, a / rest, a / pkg / rest)
+                      if c is not None]
     else:
         path = Path(name)
         candidates = [path if path.is_absolute() else urdf_dir / path]
@@ -118,7 +123,7 @@ def _visuals_cached(urdf_path: str, _mtime: int, kind: str = "visual") -> tuple[
                 visuals.append(Visual(link.get("name"), "sphere", (float(g.get("radius", 0)),), xyz, rot))
             elif g.tag == "mesh":
                 scale = _floats(g.get("scale"), 3, 1.0)
-                verts = _mesh_vertices(_resolve_mesh(g.get("filename", ""), urdf_dir), scale)
+                verts = _mesh_vertices(resolve_mesh(g.get("filename", ""), urdf_dir), scale)
                 visuals.append(Visual(link.get("name"), "mesh", scale, xyz, rot, verts))
     return tuple(visuals)
 

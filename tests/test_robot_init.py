@@ -168,3 +168,49 @@ def test_init_on_a_shipped_urdf_finds_its_robot_toml(tmp_path, name):
         frame = inferred.legs[side].sole_frame
         assert frame == shipped.legs[side].sole_frame, (frame, shipped.legs[side].sole_frame)
     assert (inferred.sole_length, inferred.sole_width) == pytest.approx((shipped.sole_length, shipped.sole_width))
+
+
+def test_the_shipped_robots_keep_the_declared_ranges():
+    """Every shipped robot's legs lie in the size band: its parameters are the declared ones, unscaled."""
+    from gait_designer.planners import all_planners
+    from gait_designer.planners.common.params import size_factor
+
+    for name in SHIPPED_ROBOTS:
+        robot = load_robot(name)
+        assert size_factor(robot) == 1.0, name
+        for spec in all_planners():
+            assert spec.params_for(robot) == spec.params
+
+
+def test_a_four_times_larger_mk3_gets_scaled_ranges_and_plans_cleanly(folders):
+    """Lengths scale by k = L / 0.30, periods by √k, rates by 1/√k (dynamic similarity); the defaults of the
+    pendulum planners then plan inside the support polygon on a robot with a 0.84 m leg."""
+    import math
+
+    from gait_designer.planners import get_planner, plan
+    from gait_designer.planners.common.params import size_factor
+
+    robot = load_robot(folders["scaled_x4"])
+    k = size_factor(robot)
+    assert k == pytest.approx(4 * 0.211 / 0.30, rel=1e-6)
+    spec = get_planner("sway")
+    by_name = {p.name: p for p in spec.params_for(robot)}
+    assert by_name["step_length"].max == pytest.approx(0.12 * k, abs=by_name["step_length"].step)
+    assert by_name["step_period"].default == pytest.approx(0.6 * math.sqrt(k), abs=0.05)
+    rate = {p.name: p for p in get_planner("final-states").params_for(robot)}["lateral_rate"]
+    assert rate.default == pytest.approx(109.0 / math.sqrt(k), abs=rate.step)
+    assert plan("mk3", "sway", {"step_length": 0.12}).params["step_length"] == 0.12
+    for planner in ("sway", "preview", "vip", "final-states", "double-support", "multiphase"):
+        p = plan(robot, planner)                 # its defaults
+        assert p.metrics["zmp_margin_min_m"] > 0.0, (planner, p.metrics["zmp_margin_min_m"])
+
+
+def test_planners_lists_the_ranges_for_a_robot(folders, capsys):
+    import json
+
+    assert main(["planners", "--json", "--robot", str(folders["scaled_x4"])]) == 0
+    big = {p["name"]: p for p in json.loads(capsys.readouterr().out)[0]["params"]}
+    assert main(["planners", "--json"]) == 0
+    small = {p["name"]: p for p in json.loads(capsys.readouterr().out)[0]["params"]}
+    assert big["step_length"]["max"] > 2.5 * small["step_length"]["max"]
+    assert big["n_steps"] == small["n_steps"]

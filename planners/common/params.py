@@ -26,7 +26,10 @@ class Param:
     A numeric parameter has ``min``/``max``/``step``; a choice has ``choices``.
     ``robot_default``, when given, computes the default from the robot model
     (e.g. the standing COM height), overriding ``default``; ``default`` is then
-    the value shown where no robot is known.
+    the value shown where no robot is known.  ``scale`` is ``"length"``,
+    ``"time"``, ``"rate"`` (1/time) or ``"accel"`` (1/time²) for a parameter
+    whose default and range follow the robot's size (:func:`params_for`),
+    ``""`` otherwise.
     """
 
     name: str
@@ -40,6 +43,7 @@ class Param:
     choices: tuple[str, ...] | None = None
     integer: bool = False
     robot_default: Callable[[Robot], float] | None = dataclasses.field(default=None, compare=False, repr=False)
+    scale: str = ""
 
     @property
     def is_choice(self) -> bool:
@@ -118,6 +122,7 @@ def resolve(specs: Sequence[Param], values: Mapping[str, Any] | None = None, *, 
     planner does not have is ignored (it is meant for another planner).
     Raises :class:`ParamError` for an unknown name or a bad value.
     """
+    specs = params_for(specs, robot)
     by_name = {p.name: p for p in specs}
     values = dict(values or {})
     unknown = sorted(set(values) - set(by_name))
@@ -143,6 +148,55 @@ def _robot_default(p: Param, robot: Robot | None, value: Any, planner: str) -> f
     except ParamError as exc:
         where = getattr(robot, "toml_path", "robot.toml")
         raise ParamError(f"{where}: key 'defaults.{p.name}': {exc}") from None
+
+
+SIZE_BAND = (0.15, 0.30)   # [m] leg lengths (hip centre to sole) the defaults and ranges are chosen for
+
+
+def size_factor(robot: Robot | None) -> float:
+    """k = L / 0.30 above the band, L / 0.15 below it, 1 inside (L the robot's leg length, ``SIZE_BAND``).
+
+    Length parameters scale by k, periods by √k — the time constant √(h/g)
+    of the robot's pendulum scales with the square root of its size — angular
+    rates by 1/√k and angular accelerations by 1/k (dynamic similarity: the
+    same angles at the same fraction of the step).
+    """
+    if robot is None:
+        return 1.0
+    from gait_designer.robots.errors import RobotError
+    from gait_designer.robots.geometry import leg_length
+
+    try:
+        length = float(leg_length(robot))
+    except (RobotError, ValueError):
+        return 1.0
+    lo, hi = SIZE_BAND
+    return length / hi if length > hi else length / lo if length < lo else 1.0
+
+
+def _nice(step: float) -> float:
+    """The 1-2-5 number nearest below ``step`` (slider steps stay readable after scaling)."""
+    exp = math.floor(math.log10(step))
+    mant = step / 10 ** exp
+    return round((5 if mant >= 5 else 2 if mant >= 2 else 1) * 10 ** exp, 12)
+
+
+def scaled(p: Param, factor: float) -> Param:
+    """``p`` with its default, range and step scaled for a robot of size factor ``factor`` (:func:`size_factor`)."""
+    if factor == 1.0 or not p.scale or p.is_choice:
+        return p
+    k = {"length": factor, "time": math.sqrt(factor), "rate": 1 / math.sqrt(factor), "accel": 1 / factor}[p.scale]
+    step = _nice(p.step * k) if p.step else p.step
+    grid = (lambda v: round(round(v / step) * step, 12)) if step else (lambda v: v)
+    return dataclasses.replace(p, default=grid(float(p.default) * k),
+                               min=None if p.min is None else grid(p.min * k),
+                               max=None if p.max is None else grid(p.max * k), step=step)
+
+
+def params_for(specs: Sequence[Param], robot: Robot | None) -> tuple[Param, ...]:
+    """The parameters as they apply to ``robot``: sized ones scaled by :func:`size_factor` (unchanged when None)."""
+    factor = size_factor(robot)
+    return tuple(scaled(p, factor) for p in specs)
 
 
 def parse_assignments(items: Sequence[str]) -> dict[str, str]:
@@ -175,17 +229,19 @@ def _stand_com_height(robot: Robot) -> float:
 
 SHARED: dict[str, Param] = {p.name: p for p in (
     Param("n_steps", "Steps", 8, 1, 40, 1, "", "number of steps, start and stop included", integer=True),
-    Param("step_length", "Step length", 0.04, 0.0, 0.12, 0.002, "m", "forward distance between successive footprints"),
-    Param("step_period", "Step period", 0.6, 0.2, 4.0, 0.05, "s", "duration of one step (half a walking cycle)"),
+    Param("step_length", "Step length", 0.04, 0.0, 0.12, 0.002, "m", "forward distance between successive footprints",
+          scale="length"),
+    Param("step_period", "Step period", 0.6, 0.2, 4.0, 0.05, "s", "duration of one step (half a walking cycle)",
+          scale="time"),
     Param("sway_width", "Sway width", 0.03, 0.0, 0.12, 0.002, "m",
-          "peak-to-peak lateral sway of the centre of gravity (Kurazume Sec. II)"),
+          "peak-to-peak lateral sway of the centre of gravity (Kurazume Sec. II)", scale="length"),
     Param("com_height", "COG height", 0.17, 0.05, 0.6, 0.001, "m",
           "height of the centre of gravity for the pendulum models; default: the robot's [stand] com_height, "
           "else its standing pose's",
-          robot_default=_stand_com_height),
+          robot_default=_stand_com_height, scale="length"),
     Param("double_support_ratio", "Double support", 0.2, 0.0, 0.6, 0.02, "",
           "fraction of each step spent on both feet"),
-    Param("swing_height", "Swing height", 0.02, 0.0, 0.08, 0.002, "m", "peak lift of the swing foot"),
+    Param("swing_height", "Swing height", 0.02, 0.0, 0.08, 0.002, "m", "peak lift of the swing foot", scale="length"),
     Param("turn", "Turn", 0.0, -20.0, 20.0, 1.0, "deg",
           "heading change per step (coordinate transformation, Kurazume Sec. II-A)"),
     Param("dt", "Time step", 0.01, 0.002, 0.05, 0.001, "s", "sampling interval of the plan"),

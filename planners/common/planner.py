@@ -7,7 +7,8 @@ from typing import TYPE_CHECKING, Any
 
 from gait_designer.planners.common.context import PlanContext
 from gait_designer.planners.common.gait import Motion
-from gait_designer.planners.common.params import Param
+from gait_designer.planners.common.params import Param, params_for
+from gait_designer.planners.errors import PlannerError
 
 if TYPE_CHECKING:
     from gait_designer.robots import Robot
@@ -31,6 +32,23 @@ class Planner:
     def to_json(self) -> dict[str, Any]:
         """The contract's ``planners --json`` entry."""
         return {"name": self.name, "summary": self.summary, "params": [p.to_json() for p in self.params]}
+
+    def params_for(self, robot: Robot | None) -> tuple[Param, ...]:
+        """The parameters with defaults and ranges for ``robot``'s size (``params.params_for``)."""
+        return params_for(self.params, robot)
+
+    def to_json_for(self, robot: Robot | None) -> dict[str, Any]:
+        """The ``planners --json`` entry with the defaults and ranges for ``robot``."""
+        entries = []
+        for p in self.params_for(robot):
+            entry = p.to_json()
+            if robot is not None and p.robot_default is not None:
+                try:
+                    entry["default"] = p.default_for(robot)
+                except PlannerError:
+                    pass
+            entries.append(entry)
+        return {"name": self.name, "summary": self.summary, "params": entries}
 
     def param(self, name: str) -> Param:
         """The parameter called ``name``; raises :class:`KeyError`."""

@@ -79,7 +79,7 @@ import numpy as np
 
 from gait_designer.planners.common.context import PlanContext
 from gait_designer.planners.common.gait import Footprint, Motion
-from gait_designer.planners.common.params import Param, shared
+from gait_designer.planners.common.params import Param, shared, size_factor
 from gait_designer.planners.common.planner import Planner
 from gait_designer.planners.common.polynomials import quintic
 from gait_designer.planners.errors import InfeasiblePlanError, ParamError
@@ -135,7 +135,8 @@ def _final_params() -> tuple[Param, ...]:
                          f"custom final angle of link {i + 1} (Table 3 convention; used with final_state=custom)"))
     for i in range(5):
         out.append(Param(f"dtheta_f_{i + 1}", f"θ̇f{i + 1}", rate[i], -50.0, 200.0, 1.0, "deg/s",
-                         f"custom final rate of link {i + 1} (Table 3 convention; used with final_state=custom)"))
+                         f"custom final rate of link {i + 1} (Table 3 convention; used with final_state=custom)",
+                         scale="rate"))
     return tuple(out)
 
 
@@ -147,7 +148,7 @@ PARAMS: tuple[Param, ...] = (
     *_final_params(),
     Param("lateral_lean", "Lateral lean", 12.5, 0.0, 25.0, 0.5, "deg", "mid-step lean of the legs (Table 2: 12.5°)"),
     Param("lateral_rate", "Lateral rate", 109.0, 0.0, 300.0, 1.0, "deg/s",
-          "roll rate of the legs at the support exchange (Table 2: 109°/s)"),
+          "roll rate of the legs at the support exchange (Table 2: 109°/s)", scale="rate"),
     shared("swing_height", default=0.012, max=0.04, help="lift of the swing foot at mid-step (Eq. 11's knee term)"),
     shared("turn", min=-5.0, max=5.0,
            help="heading change per step [deg] (coordinate transformation of the footsteps)"),
@@ -157,13 +158,18 @@ PARAMS: tuple[Param, ...] = (
 
 # ============================================================================ the planner
 
-def _steady_row(params: dict[str, Any]) -> tuple[tuple[float, ...], tuple[float, ...]]:
-    """The steady steps' final state (θ_f, θ̇_f) in Table 3's convention [deg, deg/s]: a row, or the custom one."""
+def _steady_row(params: dict[str, Any], robot: Robot) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """The steady steps' final state (θ_f, θ̇_f) in Table 3's convention [deg, deg/s]: a row, or the custom one.
+
+    A row's rates are Mk.3's; on a robot outside the small-biped size band they scale by 1/√k
+    (``planners.common.params.size_factor``: the same angles at the same fraction of a longer step)."""
     choice = str(params["final_state"])
     if choice == "custom":
         return (tuple(float(params[f"theta_f_{i}"]) for i in range(1, 6)),
                 tuple(float(params[f"dtheta_f_{i}"]) for i in range(1, 6)))
-    return TABLE3[choice]
+    theta, rate = TABLE3[choice]
+    k = 1.0 / math.sqrt(size_factor(robot))
+    return theta, tuple(r * k for r in rate)
 
 
 def _check_custom(theta: np.ndarray, rate: np.ndarray) -> None:
@@ -202,7 +208,7 @@ def _design(robot: Robot, params: dict[str, Any]) -> _Design:
     T = float(params["step_period"])
     n = int(params["n_steps"])
     legs = {s: leg_layout(robot, s) for s in SIDES}
-    row_theta, row_rate = _steady_row(params)
+    row_theta, row_rate = _steady_row(params, robot)
     theta_row, rate_row = table_to_b1(row_theta, row_rate)
     if params["final_state"] == "custom":
         _check_custom(np.asarray(row_theta), np.asarray(row_rate))

@@ -135,7 +135,7 @@ PARAMS: tuple[Param, ...] = (
           "(Eqs. 39–40); the walk's own momentum (the one that repeats the step) is taken when it is larger"),
     Param("apex_energy", "E_m", 0.0, 0.0, 0.2, 0.005, "J", "energy left at the top of the toe pendulum (Eq. 34)"),
     Param("step_length_change", "New step length", 0.08, 0.02, 0.1, 0.002, "m",
-          "step length taken from the middle of the toe phase of step change_step on (Fig. 26)"),
+          "step length taken from the middle of the toe phase of step change_step on (Fig. 26)", scale="length"),
     Param("change_step", "Change at step", 0, 0, 40, 1, "", "step whose toe phase changes the step length (0: never)",
           integer=True),
     Param("knee_bend", "Knee bend", 20.0, 5.0, 45.0, 1.0, "deg",

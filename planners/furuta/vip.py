@@ -106,7 +106,7 @@ PARAMS: tuple[Param, ...] = (
           "virtual lateral pendulum length / the robot's equivalent length (Eq. 28)"),
     Param("kick_time", "Kick time", 0.05, 0.01, 0.5, 0.01, "s",
           "duration of the push of Eq. 24 (K_kick = M L / kick_time); lengthened when its ZMP would pass half "
-          "the heel"),
+          "the heel", scale="time"),
     shared("turn", min=-5.0, max=5.0,
            help="heading change per step [deg]; the pendulum planes turn with the support foot at each exchange"),
     shared("dt"),

@@ -69,7 +69,7 @@ PARAMS: tuple[Param, ...] = (
     shared("turn"),
     shared("dt"),
     Param("preview_horizon", "Preview horizon", DEFAULT_HORIZON, 0.1, 4.0, 0.05, "s",
-          "how far ahead the controller reads the ZMP reference (Kajita et al.: 1.6 s)"),
+          "how far ahead the controller reads the ZMP reference (Kajita et al.: 1.6 s)", scale="time"),
     Param("q_e", "ZMP error weight", DEFAULT_Q_E, 0.01, 100.0, 0.01, "1/m²",
           "weight Q_e on the ZMP error in the cost of the preview servo; only the ratio r/q_e matters"),
     Param("r", "Jerk weight", DEFAULT_R, 1e-10, 1e-2, 1e-10, "s⁶/m²",

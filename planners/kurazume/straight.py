@@ -88,11 +88,12 @@ REACH_WARN = 1e-4         # [m] a start farther than this from the legs' reach i
 
 STRAIGHT_PARAMS: tuple[Param, ...] = (
     Param("delta_h", "ΔH", 0.001, 0.0, 0.02, 0.0005, "m",
-          "lowering of the waist per iteration where the knee is straight and the ZMP error exceeds e_th (Sec. IV)"),
+          "lowering of the waist per iteration where the knee is straight and the ZMP error exceeds e_th (Sec. IV)",
+          scale="length"),
     Param("e_th", "ZMP error threshold", 0.002, 0.0, 0.05, 0.0005, "m",
-          "ZMP error above which a straight knee makes the waist go down (Sec. IV)"),
+          "ZMP error above which a straight knee makes the waist go down (Sec. IV)", scale="length"),
     Param("knee_acc_max", "Knee acceleration limit", 500.0, 10.0, 5000.0, 10.0, "rad/s²",
-          "largest angular acceleration of the stance knee (Sec. IV; the paper uses 500)"),
+          "largest angular acceleration of the stance knee (Sec. IV; the paper uses 500)", scale="accel"),
     Param("index", "Index", "ksi", choices=("ksi", "kti"),
           help="index minimised by the COG moves ΔP_min: Knee Stretch Index (Eq. 17) or Knee Torque Index (Eq. 18)"),
     Param("probe", "ΔP_min search", "linear", choices=("linear", "circle"),
@@ -100,9 +101,9 @@ STRAIGHT_PARAMS: tuple[Param, ...] = (
                "or the index gradient from two probes (linear: 3 evaluations instead of 9, the same choice "
                "for a smooth index)"),
     Param("probe_radius", "Probe radius", 0.001, 0.0001, 0.01, 0.0001, "m",
-          "radius of the circle of candidate COG moves around the current COG (Fig. 6)"),
+          "radius of the circle of candidate COG moves around the current COG (Fig. 6)", scale="length"),
     Param("height_smoothing", "Height smoothing", 0.1, 0.0, 1.0, 0.01, "s",
-          "time span of the smoothness term of Eq. 19 for the waist-height changes"),
+          "time span of the smoothness term of Eq. 19 for the waist-height changes", scale="time"),
 )
 
 

@@ -22,7 +22,7 @@ import numpy as np
 from gait_designer.planners.common.context import PlanContext
 from gait_designer.planners.common.footsteps import Footsteps, footsteps_from_params
 from gait_designer.planners.common.gait import Motion
-from gait_designer.planners.common.params import SHARED, Param, shared
+from gait_designer.planners.common.params import SHARED, Param, scaled, shared, size_factor
 from gait_designer.planners.common.planner import Planner
 from gait_designer.planners.common.support_polygon import support_margin
 from gait_designer.planners.kurazume.convergent import (
@@ -41,7 +41,8 @@ REFERENCE_TOLERANCE = 1e-4   # [m] a reference ZMP farther than this outside the
 
 def _default_sway_width(robot: Robot) -> float:
     """The natural sway width for the robot's tread and standing COG height at the default step period [m]."""
-    return natural_sway_width(com_height=stand_com_height(robot), step_period=float(SHARED["step_period"].default),
+    period = scaled(SHARED["step_period"], size_factor(robot)).default
+    return natural_sway_width(com_height=stand_com_height(robot), step_period=float(period),
                               double_support_ratio=float(SHARED["double_support_ratio"].default), tread=robot.tread)
 
 

@@ -9,7 +9,8 @@ twin in the shipped robots' conventions (mk3 without its sole links):
 * ``fixed_in_legs``: a fixed joint inside each shank (the ankle hangs from a massless ``*_shank_end`` link);
 * ``package_meshes``: the feet's collision geometry as an STL box by ``package://`` (in ``meshes/``);
 * ``roll_before_pitch``: hips pitch-then-roll and ankles roll-then-pitch (the axes of each pair swapped);
-* ``arms_head``: mk3 plus two 3-joint arms, a head on a continuous joint and a gripper finger with a mimic joint.
+* ``arms_head``: mk3 plus two 3-joint arms, a head on a continuous joint and a gripper finger with a mimic joint;
+* ``scaled_x4``: mk3 four times as large (lengths × 4, masses × 64, inertias × 1024), a robot of a 0.84 m leg.
 
 The kinematics and masses of the first four equal the twin's exactly, so their walks must equal its walk.
 """
@@ -190,10 +191,37 @@ def arms_head() -> ET.Element:
     return root
 
 
+def _scale_vec(text: str, k: float) -> str:
+    return " ".join(repr(float(v) * k) for v in text.split())
+
+
+def scaled_x4() -> ET.Element:
+    k = 4.0
+    root = _load()
+    _drop_soles(root)
+    for el in root.iter():
+        if el.tag == "origin" and el.get("xyz"):
+            el.set("xyz", _scale_vec(el.get("xyz"), k))
+        elif el.tag == "box":
+            el.set("size", _scale_vec(el.get("size"), k))
+        elif el.tag == "cylinder":
+            el.set("radius", repr(float(el.get("radius")) * k))
+            el.set("length", repr(float(el.get("length")) * k))
+        elif el.tag == "mass":
+            el.set("value", repr(float(el.get("value")) * k ** 3))
+        elif el.tag == "inertia":
+            for key in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
+                el.set(key, repr(float(el.get(key)) * k ** 5))
+        elif el.tag == "limit" and el.get("effort"):
+            el.set("effort", repr(float(el.get("effort")) * k ** 4))
+    root.set("name", "scaled_x4")
+    return root
+
+
 def main() -> None:
     for name, make in (("conventional", conventional), ("renamed_negated", renamed_negated), ("torso_root", torso_root),
                        ("fixed_in_legs", fixed_in_legs), ("roll_before_pitch", roll_before_pitch),
-                       ("arms_head", arms_head)):
+                       ("arms_head", arms_head), ("scaled_x4", scaled_x4)):
         folder = OUT / name
         folder.mkdir(parents=True, exist_ok=True)
         ET.ElementTree(make()).write(folder / "robot.urdf", xml_declaration=True, encoding="utf-8")
