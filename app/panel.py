@@ -23,6 +23,7 @@ import viser
 
 from gait_designer.app import metrics_view as mv
 from gait_designer.app.plots import Plots
+from gait_designer.app.robot_files_view import RobotFilesView
 from gait_designer.planners import GaitPlan, Param, Progress
 from gait_designer.robots import Robot
 
@@ -66,6 +67,9 @@ class PanelIntents:
     export_settings_changed: Callable[[], None] = _ignore                  # rate or compensation edited
     download_replay: Callable[[Client], None] = _ignore
     download_plan: Callable[[Client], None] = _ignore
+    add_robot: Callable[[str, bytes, Client], None] = _ignore
+    apply_robot_toml: Callable[[str, Client], None] = _ignore
+    download_robot_toml: Callable[[Client], None] = _ignore
 
 
 class Panel:
@@ -106,7 +110,9 @@ class Panel:
                     presets: Sequence[str]) -> None:
         gui = self.gui
         self.robot = gui.add_dropdown("Robot", tuple(robot_labels), initial_value=robot_label,
-                                      hint="the robot model (shipped robots and the one given on the command line)")
+                                      hint="the robot model (shipped robots, the one given on the command line, "
+                                           "and the ones this tab added)")
+        self.robot_files = RobotFilesView(gui)
         self.planner = gui.add_dropdown("Planner", tuple(planners), initial_value=planner,
                                         hint="the walking-pattern generator; see the Help tab")
         self.summary = gui.add_markdown("")
@@ -196,6 +202,7 @@ class Panel:
         ]
         for button, click in clicks:
             button.on_click(lambda event, click=click: click(event.client))
+        self.robot_files.wire(lambda: self.intents)
         self.preset_load.on_upload(lambda event: self.intents.load_preset(
             self.preset_load.value.name, self.preset_load.value.content, event.client))
 
@@ -275,6 +282,16 @@ class Panel:
             self._suspend -= 1
 
     # -- views: what the session shows ---------------------------------------------
+    def show_robot_options(self, labels: Sequence[str]) -> None:
+        """The Robot list offers ``labels`` (the current choice kept)."""
+        current = self.robot.value
+        self._suspend += 1
+        try:
+            self.robot.options = tuple(labels)
+            self.robot.value = current
+        finally:
+            self._suspend -= 1
+
     def show_robot(self, label: str, robot: Robot | None = None) -> None:
         """The Robot dropdown shows ``label``; with ``robot``, a new robot whose first plan is on its way."""
         self._set_quiet(self.robot, label)

@@ -31,7 +31,7 @@ from collections.abc import Callable
 import viser
 
 from gait_designer import planners
-from gait_designer.app import camera, downloads
+from gait_designer.app import camera, downloads, session_robots
 from gait_designer.app import param_values as pvals
 from gait_designer.app import presets as preset_io
 from gait_designer.app.context import SessionContext
@@ -40,16 +40,17 @@ from gait_designer.app.notices import Notices
 from gait_designer.app.panel import Panel, PanelIntents
 from gait_designer.app.plan_check import display_problem
 from gait_designer.app.playback import Playback
+from gait_designer.app.robot_upload import MAX_UPLOAD_BYTES
 from gait_designer.app.scene import PlanScene
 from gait_designer.app.sequencer import PlanSequencer
 from gait_designer.app.sim_control import SimControl
-from gait_designer.app.viser_internals import limit_uploads
+from gait_designer.app.tab_robots import TabRobots
+from gait_designer.app.viser_internals import component_uuid, limit_uploads
 from gait_designer.app.worker import PlanRequest
 from gait_designer.planners import GaitPlan, Progress
 from gait_designer.planners.common.presets import MAX_PRESET_BYTES, Preset
 from gait_designer.planners.errors import PlannerError
 from gait_designer.robots import Robot
-from gait_designer.robots.errors import RobotError
 
 #: seconds between time-slider updates and plot-marker updates while playing
 SLIDER_INTERVAL = 0.1
@@ -84,8 +85,8 @@ class Session:
         self._last_slider = 0.0
         self._last_marker = 0.0
         self._camera_pending = True
-        if not self.shared:
-            limit_uploads(target, MAX_PRESET_BYTES)
+        self.tab_robots = TabRobots(lambda: context.robots.labels)
+        caps = limit_uploads(target, MAX_PRESET_BYTES) if not self.shared else None
         with self._lock:
             self.scene = PlanScene(target, self.robot)
             self.panel = Panel(target.gui, robot_labels=context.robots.labels, robot_label=robot_label,
@@ -96,6 +97,8 @@ class Session:
             self.sim = SimControl(self._lock, target, self.robot, self.panel, context.simulator, key, self._gone,
                                   lambda: self.playback.time)
             self.panel.connect(self._intents())
+            if caps is not None:
+                caps[component_uuid(self.panel.robot_files.upload)] = MAX_UPLOAD_BYTES
             self._frame_camera()
         context.ticker.add(key, self.tick)
         self.request_plan()
@@ -115,7 +118,10 @@ class Session:
                                                                             client=client),
             simulate=lambda client: self.simulate(), export_settings_changed=self.simulate,
             download_replay=lambda client: self.download_replay(client=client),
-            download_plan=lambda client: self.download_plan(client=client))
+            download_plan=lambda client: self.download_plan(client=client),
+            add_robot=lambda name, content, client: session_robots.add_robot(self, name, content, client),
+            apply_robot_toml=lambda text, client: session_robots.apply_robot_toml(self, text, client),
+            download_robot_toml=lambda client: session_robots.download_robot_toml(self, client))
 
     # -- internals -----------------------------------------------------------
     def _summary(self) -> str:
@@ -244,38 +250,8 @@ class Session:
             self.request_plan()
 
     def select_robot(self, label: str, *, replan: bool = True) -> None:
-        """Switch to the robot offered under ``label`` (only the dropdown's robots can be chosen)."""
-        with self._lock:
-            if label not in self.context.robots:
-                self.panel.show_robot(self.robot_label)
-                return
-            if label == self.robot_label:
-                return
-            try:
-                robot = self.context.robots.load(label)
-            except RobotError as exc:
-                self.notify("Robot not loaded", describe_error(exc))
-                self.panel.show_robot(self.robot_label)
-                return
-            values = pvals.follow_robot(self.spec, self.panel.param_values(), self.robot, robot)
-            resized = self.spec.params_for(robot) != self.spec.params_for(self.robot)
-            self.scene.remove()
-            self.sim.clear(robot=robot)
-            self.robot, self.robot_label = robot, label
-            self.sequencer.start_over()
-            self.scene = PlanScene(self.target, robot)
-            self.scene.set_visible(**self._visible)
-            self.plan = None
-            if resized:     # another size: the sliders get this robot's ranges (planners.common.params.params_for)
-                self.panel.show_params(self.spec.params_for(robot), values)
-            else:
-                self.panel.show_param_values(values)
-            self.panel.show_robot(label, robot)
-            self.panel.show_summary(self._summary())
-            self._camera_pending = True
-            self._frame_camera()
-        if replan:
-            self.request_plan()
+        """Switch to the robot listed as ``label`` (:func:`app.session_robots.select_robot`)."""
+        session_robots.select_robot(self, label, replan=replan)
 
     # -- playback ------------------------------------------------------------
     def toggle_play(self) -> None:
@@ -467,3 +443,4 @@ class Session:
         self.sim.close()
         self.context.pool.forget(self.key)
         self.context.ticker.remove(self.key)
+        self.tab_robots.close()

@@ -266,3 +266,33 @@ def test_simulate_shows_the_simulated_robot_and_its_centre_of_pressure(page, des
     nudge(page, "Step length", 1, key="ArrowLeft")    # a new plan clears the check
     page.wait_for_function(NODES_ABSENT, arg=list(SIM_NODES), timeout=60000)
     page.get_by_text("Not simulated yet.", exact=False).first.wait_for(timeout=30000)
+
+
+def test_a_zipped_robot_folder_uploads_walks_and_stays_in_its_tab(page, browser, designer, tmp_path):
+    import zipfile
+    from pathlib import Path
+
+    folder = Path(__file__).resolve().parent / "data" / "variants" / "package_meshes"
+    archive = tmp_path / "my_bot.zip"
+    with zipfile.ZipFile(archive, "w") as z:
+        for f in folder.rglob("*"):
+            if f.is_file():
+                z.write(f, "my_bot/" + f.relative_to(folder).as_posix())
+    second = open_tab(browser, designer)
+    try:
+        with page.expect_file_chooser() as chooser:
+            page.get_by_text("Add robot", exact=True).click()
+        chooser.value.set_files(str(archive))
+        page.get_by_text("Inferred from the URDF", exact=False).first.wait_for(timeout=60000)
+        wait_ready(page)
+        (mine,) = [s for s in designer.sessions.values() if s.robot.name == "package_meshes"]
+        plan = mine.wait_idle(60)
+        assert plan.robot == "package_meshes" and plan.metrics["zmp_margin_min_m"] > 0
+        assert page.evaluate("() => !!window.__viserMutable.nodeRefFromName['/robot']")
+        theirs = [s for s in designer.sessions.values() if s is not mine]
+        assert all("package_meshes (uploaded)" not in s.panel.robot.options for s in theirs)
+        assert second.get_by_text("package_meshes (uploaded)").count() == 0
+        mine.select_robot("mk3")          # leave the shared tab as the other tests expect it
+        mine.wait_idle(60)
+    finally:
+        second.close()

@@ -1,0 +1,97 @@
+"""A session's robot: choosing one from the Robot list, adding one by upload, editing an uploaded one's robot.toml.
+
+The functions take the session (``app.session.Session``) and run its robot switch under its lock; the
+uploaded robots of a tab live in its :class:`app.tab_robots.TabRobots` (removed when the tab closes).
+"""
+from __future__ import annotations
+
+from typing import Any
+
+from gait_designer.app import param_values as pvals
+from gait_designer.app.errors import describe_error
+from gait_designer.app.robot_upload import UploadError
+from gait_designer.app.scene import PlanScene
+from gait_designer.robots import Robot
+from gait_designer.robots.errors import RobotError
+
+
+def robot_labels(s: Any) -> tuple[str, ...]:
+    """The Robot list of session ``s``: the server's robots, then the tab's uploads."""
+    return (*s.context.robots.labels, *s.tab_robots.labels)
+
+
+def select_robot(s: Any, label: str, *, replan: bool = True) -> None:
+    """Switch ``s`` to the robot listed as ``label`` (only listed robots can be chosen)."""
+    with s._lock:
+        if label not in s.context.robots and label not in s.tab_robots:
+            s.panel.show_robot(s.robot_label)
+            return
+        if label == s.robot_label:
+            return
+        try:
+            robot = s.tab_robots.robot(label) or s.context.robots.load(label)
+        except RobotError as exc:
+            s.notify("Robot not loaded", describe_error(exc))
+            s.panel.show_robot(s.robot_label)
+            return
+        switch_robot(s, label, robot)
+    if replan:
+        s.request_plan()
+
+
+def switch_robot(s: Any, label: str, robot: Robot) -> None:
+    """Show ``robot`` (listed as ``label``) in ``s``: scene, sliders (this robot's ranges), summary (under the lock)."""
+    values = pvals.follow_robot(s.spec, s.panel.param_values(), s.robot, robot)
+    resized = s.spec.params_for(robot) != s.spec.params_for(s.robot)
+    s.scene.remove()
+    s.sim.clear(robot=robot)
+    s.robot, s.robot_label = robot, label
+    s.sequencer.start_over()
+    s.scene = PlanScene(s.target, robot)
+    s.scene.set_visible(**s._visible)
+    s.plan = None
+    if resized:     # another size: the sliders get this robot's ranges (planners.common.params.params_for)
+        s.panel.show_params(s.spec.params_for(robot), values)
+    else:
+        s.panel.show_param_values(values)
+    s.panel.show_robot(label, robot)
+    s.panel.robot_files.show(s.tab_robots.entry(label))
+    s.panel.show_summary(s._summary())
+    s._camera_pending = True
+    s._frame_camera()
+
+
+def add_robot(s: Any, filename: str, content: bytes, client: Any) -> str | None:
+    """Unpack, load and show an uploaded robot; its label, or None (a notification says why) when refused."""
+    try:
+        label = s.tab_robots.add(filename, content)
+    except UploadError as exc:
+        s.last_error = str(exc)
+        s.notify("Robot not added", str(exc), client=client, auto_close=20.0)
+        return None
+    with s._lock:
+        s.panel.show_robot_options(robot_labels(s))
+    select_robot(s, label)
+    return label
+
+
+def apply_robot_toml(s: Any, text: str, client: Any) -> bool:
+    """Reload the uploaded robot on screen with an edited robot.toml; False (and a notification) when refused."""
+    with s._lock:
+        label = s.robot_label
+        try:
+            robot = s.tab_robots.edit(label, text)
+        except UploadError as exc:
+            s.last_error = str(exc)
+            s.notify("robot.toml not applied", str(exc), client=client, auto_close=20.0)
+            return False
+        switch_robot(s, label, robot)
+    s.request_plan()
+    return True
+
+
+def download_robot_toml(s: Any, client: Any) -> None:
+    """Send the uploaded robot's robot.toml to the tab."""
+    entry = s.tab_robots.entry(s.robot_label)
+    if entry is not None:
+        s._send("robot.toml", entry.toml_text.encode("utf-8"), client)
