@@ -27,6 +27,10 @@ ROOT = Path(__file__).resolve().parent.parent
 VARIANTS = ROOT / "tests" / "data" / "variants"
 SAME_AS_TWIN = ("renamed_negated", "torso_root", "fixed_in_legs", "package_meshes")
 IK_PLANNERS = ("sway", "straight", "preview")
+FURUTA = ("vip", "final-states", "double-support", "multiphase")
+#: [m] agreement of a variant's walk with its twin's: the multiphase planner's double support stops its
+#: lateral search at DS_TOLERANCE (1e-5 rad), which a 0.2 m leg turns into ~1e-5 m
+SAME_WALK = {"multiphase": 1e-4}
 ROLES6 = ("yaw", "roll", "pitch", "pitch", "pitch", "roll")
 
 
@@ -73,24 +77,31 @@ def test_the_derived_standing_height_equals_the_shipped_one():
 
 
 @pytest.mark.parametrize("variant", SAME_AS_TWIN)
-@pytest.mark.parametrize("planner", IK_PLANNERS)
+@pytest.mark.parametrize("planner", IK_PLANNERS + FURUTA)
 def test_a_variant_walks_exactly_as_its_conventional_twin(folders, variant, planner):
+    """Same COG and feet trajectories (1e-6 m) whatever the names, axis signs, root link or fixed joints;
+    the Furuta planners plan such a robot on its conventional twin (planners.furuta.twin)."""
     from gait_designer.planners import plan
 
+    tol = SAME_WALK.get(planner, 1e-6)
     a = plan(load_robot(folders["conventional"]), planner, {"n_steps": 4})
     b = plan(load_robot(folders[variant]), planner, {"n_steps": 4})
-    assert np.abs(a.com - b.com).max() < 1e-6
+    assert np.abs(a.com - b.com).max() < tol
     for side in ("left", "right"):
-        assert np.abs(a.feet[side] - b.feet[side]).max() < 1e-6
-    assert b.metrics["zmp_margin_min_m"] == pytest.approx(a.metrics["zmp_margin_min_m"], abs=1e-6)
+        assert np.abs(a.feet[side] - b.feet[side]).max() < tol
+    assert b.metrics["zmp_margin_min_m"] == pytest.approx(a.metrics["zmp_margin_min_m"], abs=tol)
+    assert b.metrics["sole_error_max_m"] < 1e-9
 
 
 @pytest.mark.parametrize("variant", ["roll_before_pitch", "arms_head"])
-def test_other_layouts_plan_cleanly_with_the_ik_planners(folders, variant):
+def test_other_layouts_plan_cleanly(folders, variant):
+    """Pitch-before-roll hips, roll-before-pitch ankles, arms and a head: every planner plans inside the
+    support polygon with 3 mm to spare (multiphase, whose default runs the ZMP to the sole's edge on mk3
+    itself, 0.1 mm, is left out) and puts the soles where it planned them."""
     from gait_designer.planners import plan
 
     robot = load_robot(folders[variant])
-    for planner in IK_PLANNERS:
+    for planner in (*IK_PLANNERS, "vip", "final-states", "double-support"):
         p = plan(robot, planner, {"n_steps": 4})
         assert p.metrics["zmp_margin_min_m"] >= 0.003, (planner, p.metrics["zmp_margin_min_m"])
         assert p.metrics["sole_error_max_m"] < 1e-4, planner
@@ -214,3 +225,19 @@ def test_planners_lists_the_ranges_for_a_robot(folders, capsys):
     small = {p["name"]: p for p in json.loads(capsys.readouterr().out)[0]["params"]}
     assert big["step_length"]["max"] > 2.5 * small["step_length"]["max"]
     assert big["n_steps"] == small["n_steps"]
+
+
+def test_the_twin_keeps_the_mass_distribution_and_the_shipped_robots_need_none(folders):
+    from gait_designer.planners.furuta.twin import needs_twin, twin_of
+    from gait_designer.robots.kinematics import center_of_mass
+
+    zero = np.array([[0, 0, 0, 1, 0, 0, 0.0]])
+    for variant in ("renamed_negated", "torso_root", "roll_before_pitch", "arms_head"):
+        robot = load_robot(folders[variant])
+        assert needs_twin(robot) == (variant != "arms_head"), variant
+        twin, offset = twin_of(robot)
+        assert not needs_twin(twin) and twin.mass == pytest.approx(robot.mass, rel=1e-12)
+        com_robot = center_of_mass(robot, zero, np.zeros((1, robot.dof)))[0]
+        com_twin = center_of_mass(twin, zero, np.zeros((1, twin.dof)))[0]
+        assert np.allclose(com_twin - offset, com_robot, atol=1e-12), variant   # offset: robot root in twin frame
+    assert not any(needs_twin(load_robot(name)) for name in SHIPPED_ROBOTS)

@@ -95,6 +95,7 @@ from gait_designer.planners.furuta.leg_geometry import (
     require_hip_yaw,
     support_angles,
 )
+from gait_designer.planners.furuta.twin import on_twin
 from gait_designer.planners.furuta.walk_assembly import WalkJoints, assemble, label_double, reach_warnings, side_by_side
 from gait_designer.planners.furuta.walk_timing import phase_samples, step_phases, turning_yaws
 
@@ -324,5 +325,5 @@ PLANNER = Planner(
     name="double-support",
     summary="Furuta strategy III: strategy II plus a double-support phase, pendulum-length variation",
     params=PARAMS,
-    run=run,
+    run=on_twin(run),
 )

@@ -116,6 +116,7 @@ from gait_designer.planners.furuta.leg_geometry import (
     side_sign,
     swing_in_own_frame,
 )
+from gait_designer.planners.furuta.twin import on_twin
 from gait_designer.planners.furuta.walk_assembly import PhaseMotion, assemble, feet_together, label_double
 from gait_designer.planners.furuta.walk_timing import phase_samples, step_phases, turning_yaws
 
@@ -415,5 +416,5 @@ PLANNER = Planner(
     name="final-states",
     summary="Furuta strategy II: cubic polynomials between final states of single-leg support (Tables 2, 3)",
     params=PARAMS,
-    run=run,
+    run=on_twin(run),
 )

@@ -114,6 +114,7 @@ from gait_designer.planners.furuta.multiphase_design import (
     toe_correction,
 )
 from gait_designer.planners.furuta.transition_momentum import measure_momentum, point_mass_momentum
+from gait_designer.planners.furuta.twin import on_twin
 from gait_designer.planners.furuta.walk_assembly import PhaseMotion, WalkJoints, assemble, label_double, reach_warnings
 from gait_designer.planners.furuta.walk_timing import smoothstep, turning_yaws
 from gait_designer.robots.zmp import multibody_zmp
@@ -410,5 +411,5 @@ PLANNER = Planner(
     name="multiphase",
     summary="Furuta strategy IV: accelerating, sole, toe and shock-absorbing phases, angular-momentum bounds",
     params=PARAMS,
-    run=run,
+    run=on_twin(run),
 )

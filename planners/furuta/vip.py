@@ -85,6 +85,7 @@ from gait_designer.planners.furuta.footprints import (
 )
 from gait_designer.planners.furuta.joint_solving import base_on_support, single_support_joints, sole_pose
 from gait_designer.planners.furuta.leg_geometry import SIDES, leg_layout, other, require_hip_yaw, side_sign
+from gait_designer.planners.furuta.twin import on_twin
 from gait_designer.planners.furuta.walk_assembly import PhaseMotion, assemble, feet_together, label_double
 from gait_designer.planners.furuta.walk_timing import Phase, phase_samples, step_phases, turning_yaws
 
@@ -447,5 +448,5 @@ PLANNER = Planner(
     name="vip",
     summary="Furuta strategy I: 5-link virtual inverted pendulum (sagittal) + 1-link lateral pendulum, σ",
     params=PARAMS,
-    run=run,
+    run=on_twin(run),
 )
