@@ -28,7 +28,8 @@ def _example_robot_data() -> list[Path]:
     import sysconfig
 
     share = Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix" / "share" / "example-robot-data" / "robots"
-    names = ("talos_data/robots/talos_reduced.urdf", "romeo_description/urdf/romeo_small.urdf",
+    names = ("talos_data/robots/talos_full_v2.urdf", "talos_data/robots/talos_reduced.urdf",
+             "romeo_description/urdf/romeo_small.urdf",
              "g1_description/urdf/g1_29dof_rev_1_0.urdf")
     return [share / n for n in names if (share / n).is_file()]
 

@@ -205,6 +205,7 @@ def _build(folder: Path) -> Robot:
     model, locked = pinocchio_model(urdf_path)
     joint_names = tuple(model.names[2:])  # names[0] is the universe, names[1] the free-flyer root
     legs = {side: _leg(toml_path, data, side, model, joint_names) for side in SIDES}
+    _check_masses(urdf_path, model, legs)
     sole_length, sole_width = _sole(toml_path, data)
     stand = _table(toml_path, data, "stand", required=False)
     com_height = _positive(toml_path, stand, "stand.com_height", "com_height") if "com_height" in stand else None
@@ -290,6 +291,24 @@ def pinocchio_model(urdf_path: Path) -> tuple[pin.Model, tuple[str, ...]]:
     if model.njoints < 2 or model.joints[1].nq != 7:
         raise RobotError("expected a URDF with a single root link and actuated joints", path=urdf_path)
     return model, locked
+
+
+def _check_masses(urdf_path: Path, model: pin.Model, legs: dict[str, Leg]) -> None:
+    """A robot with mass, and a leg whose every joint carries some (the dynamics and the physics check need it)."""
+    masses = np.array([inertia.mass for inertia in model.inertias])
+    if not np.all(np.isfinite(masses)) or np.any(masses < 0):
+        raise RobotError("a link has a negative or non-finite <mass>; fix its <inertial>", path=urdf_path)
+    if masses.sum() <= 0:
+        raise RobotError("the URDF has no masses: give its links <inertial> elements with <mass> and <inertia>",
+                         path=urdf_path)
+    below = masses.copy()
+    for jid in range(model.njoints - 1, 1, -1):
+        below[model.parents[jid]] += below[jid]
+    for leg in legs.values():
+        for joint in leg.joints:
+            if below[model.getJointId(joint)] <= 0:
+                raise RobotError(f"nothing below joint '{joint}' has mass (zero-mass links); give the leg's links "
+                                 "<inertial> elements with their masses", path=urdf_path)
 
 
 def _table(path: Path, data: dict[str, Any], key: str, *, required: bool = True) -> dict[str, Any]:

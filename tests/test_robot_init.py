@@ -142,8 +142,24 @@ LOOP = """<robot name="loop"><link name="a"/><link name="b"/>
   <joint name="j2" type="fixed"><parent link="b"/><child link="a"/></joint></robot>"""
 
 
+def _without_masses(links: tuple[str, ...] | None) -> str:
+    """The conventional variant with the <inertial> of ``links`` (every link when None) removed."""
+    import re
+
+    text = (VARIANTS / "conventional" / "robot.urdf").read_text()
+    if links is None:
+        return re.sub(r"<inertial>.*?</inertial>", "", text, flags=re.S)
+    for link in links:
+        i = text.index(f'<link name="{link}">')
+        j = text.index("</link>", i)
+        text = text[:i] + re.sub(r"<inertial>.*?</inertial>", "", text[i:j], flags=re.S) + text[j:]
+    return text
+
+
 @pytest.mark.parametrize(("name", "text", "needle"), [
     ("one_leg.urdf", ONE_LEG, "leg"),
+    ("no_inertials.urdf", _without_masses(None), "no masses"),
+    ("massless_foot.urdf", _without_masses(("l_foot", "l_ankle_pitch_link")), "zero-mass links"),
     ("laughs.urdf", LAUGHS, "entities"),
     ("loop.urdf", LOOP, "URDF"),
     ("malformed.urdf", "<robot name='x'><link name='a'></robot>", "XML"),
