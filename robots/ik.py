@@ -67,9 +67,11 @@ def _frames(base: np.ndarray) -> int:
     return b.shape[0]
 
 
-def _rest(tree: KinematicTree, q_rest: np.ndarray | None) -> np.ndarray:
+def _rest(tree: KinematicTree, q_rest: np.ndarray | None, robot: Robot | None = None) -> np.ndarray:
+    """``q_rest`` checked; when None the robot's hold pose (``Robot.hold_q``: its ``[hold]``, else 0)."""
     if q_rest is None:
-        return np.zeros(tree.nq_joints)
+        hold = getattr(robot, "hold_q", None)
+        return np.zeros(tree.nq_joints) if hold is None else np.asarray(hold, dtype=float)
     r = np.asarray(q_rest, dtype=float)
     if r.shape != (tree.nq_joints,) or not np.all(np.isfinite(r)):
         raise KinematicsError(f"q_rest must be {tree.nq_joints} finite joint angles in robot.joint_names order, "
@@ -106,7 +108,7 @@ def leg_ik(robot: Robot, side: str, base: np.ndarray, sole_pos: np.ndarray, sole
     tree = kinematic_tree(robot)
     geo = leg_geometry(robot, side)
     n = _frames(base)
-    rest = _rest(tree, q_rest)
+    rest = _rest(tree, q_rest, robot)
     b, _ = check_inputs(tree, base, np.broadcast_to(rest, (n, rest.size)))
     R_t, p_t = _target(f"{side} sole", n, sole_pos, sole_rot)
     base_R, base_p = quat_matrix(b[:, 3:7]), np.ascontiguousarray(b[:, :3].T)
@@ -147,7 +149,7 @@ def whole_body_ik(robot: Robot, base: np.ndarray, feet: Mapping[str, np.ndarray]
     """
     tree = kinematic_tree(robot)
     n = _frames(base)
-    rest = _rest(tree, q_rest)
+    rest = _rest(tree, q_rest, robot)
     b, _ = check_inputs(tree, base, np.broadcast_to(rest, (n, rest.size)))
     targets = _feet_targets(robot, n, feet, sole_rot)
     q0 = check_frame_rows("q_init", q_init, n, tree.nq_joints)
@@ -189,7 +191,7 @@ def com_ik(robot: Robot, com: np.ndarray, feet: Mapping[str, np.ndarray], *, bas
     if c_t.ndim != 2 or c_t.shape[1] != 3 or not np.all(np.isfinite(c_t)):
         raise KinematicsError(f"com must be finite with shape (N, 3), got {c_t.shape}")
     n = c_t.shape[0]
-    rest = _rest(tree, q_rest)
+    rest = _rest(tree, q_rest, robot)
     targets = _feet_targets(robot, n, feet, sole_rot)
     if base_rot is None:
         rot = yaw_matrix(_mean_yaw(feet, n))

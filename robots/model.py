@@ -65,7 +65,9 @@ class Robot:
     ``servo_stiffness`` holds the ``stiffness_Nm_per_rad`` overrides of the
     servo map ({joint: N m/rad}, used by the simulation's servo model);
     ``defaults`` the ``[defaults]`` table: parameter defaults of this robot
-    ({name: number or choice}) that the planners use where the user sets none.
+    ({name: number or choice}) that the planners use where the user sets none;
+    ``hold`` the ``[hold]`` table: joints outside the legs and the angle [rad]
+    the planners hold them at (0 for the others, :attr:`hold_q`).
     """
 
     name: str
@@ -83,6 +85,15 @@ class Robot:
     locked_joints: tuple[str, ...] = ()
     servo_stiffness: dict[str, float] = field(default_factory=dict)
     defaults: dict[str, float | str] = field(default_factory=dict)
+    hold: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def hold_q(self) -> np.ndarray:
+        """Joint angles ``(J,)`` [rad] the planners hold the joints outside the legs at: ``[hold]``, else 0."""
+        q = np.zeros(len(self.joint_names))
+        for joint, angle in self.hold.items():
+            q[self.joint_names.index(joint)] = angle
+        return q
 
     @property
     def dof(self) -> int:
@@ -212,6 +223,7 @@ def _build(folder: Path) -> Robot:
     servos = _servos(toml_path, data, set(joint_names))
     stiffness = _servo_stiffness(toml_path, data)
     defaults = _defaults(toml_path, data)
+    hold = _hold(toml_path, data, model, joint_names, legs)
     name = data.get("name", folder.name)
     if not isinstance(name, str) or not name:
         raise RobotError("expected a non-empty string", path=toml_path, key="name")
@@ -220,7 +232,7 @@ def _build(folder: Path) -> Robot:
         name=name, folder=folder, toml_path=toml_path, urdf_path=urdf_path, model=model,
         joint_names=joint_names, legs=legs, sole_length=sole_length, sole_width=sole_width,
         stand_com_height=com_height, servos=servos, info=dict(info), locked_joints=locked,
-        servo_stiffness=stiffness, defaults=defaults,
+        servo_stiffness=stiffness, defaults=defaults, hold=hold,
     )
 
 
@@ -291,6 +303,29 @@ def pinocchio_model(urdf_path: Path) -> tuple[pin.Model, tuple[str, ...]]:
     if model.njoints < 2 or model.joints[1].nq != 7:
         raise RobotError("expected a URDF with a single root link and actuated joints", path=urdf_path)
     return model, locked
+
+
+def _hold(path: Path, data: dict[str, Any], model: pin.Model, joint_names: tuple[str, ...],
+          legs: dict[str, Leg]) -> dict[str, float]:
+    """The optional ``[hold]`` table: ``joint = degrees`` for joints outside the legs, within their limits."""
+    table = _table(path, data, "hold", required=False)
+    in_legs = {j for leg in legs.values() for j in leg.joints}
+    out: dict[str, float] = {}
+    for joint, deg in table.items():
+        key = f"hold.{joint}"
+        if joint not in joint_names or joint in in_legs:
+            raise RobotError("expected an actuated joint outside the legs (the planners move the legs)",
+                             path=path, key=key)
+        if isinstance(deg, bool) or not isinstance(deg, (int, float)) or not math.isfinite(deg):
+            raise RobotError(f"expected an angle in degrees, got {deg!r}", path=path, key=key)
+        iq = model.joints[model.getJointId(joint)].idx_q
+        lo, hi = model.lowerPositionLimit[iq], model.upperPositionLimit[iq]
+        rad = math.radians(float(deg))
+        if not lo - 1e-9 <= rad <= hi + 1e-9:
+            raise RobotError(f"{deg:g} deg is outside the joint's limits [{math.degrees(lo):.1f}, "
+                             f"{math.degrees(hi):.1f}] deg", path=path, key=key)
+        out[joint] = rad
+    return out
 
 
 def _check_masses(urdf_path: Path, model: pin.Model, legs: dict[str, Leg]) -> None:

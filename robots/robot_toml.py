@@ -67,7 +67,9 @@ def robot_toml_text(robot: InferredRobot, *, urdf: str, stand_com_height: float 
               f"# at 0.93 of the stretched leg{stand}.  Uncomment to set it yourself:",
               "# [stand]", "# com_height = 0.2", ""]
     if robot.held:
-        lines += [f"# Held at zero by the planners (outside the legs): {', '.join(robot.held)}", ""]
+        lines += [f"# Held at zero by the planners (outside the legs): {', '.join(robot.held)}",
+                  "# To hold some of them elsewhere (arms out, say), uncomment and give degrees:",
+                  "# [hold]", f"# {robot.held[0]} = 0.0", ""]
     if robot.locked:
         lines += [f"# Locked at zero when loading (not 1-DOF joints): {', '.join(robot.locked)}", ""]
     lines += _servo_lines(robot)

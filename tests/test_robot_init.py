@@ -257,3 +257,30 @@ def test_the_twin_keeps_the_mass_distribution_and_the_shipped_robots_need_none(f
         com_twin = center_of_mass(twin, zero, np.zeros((1, twin.dof)))[0]
         assert np.allclose(com_twin - offset, com_robot, atol=1e-12), variant   # offset: robot root in twin frame
     assert not any(needs_twin(load_robot(name)) for name in SHIPPED_ROBOTS)
+
+
+def test_a_hold_pose_holds_the_arms_where_robot_toml_says(folders, tmp_path):
+    """[hold]: the left arm out at 40 deg in every planner's joint table and in its models: the waist moves to
+    carry it (sway plans the COG itself), and the sway planner's multi-body ZMP still follows its reference."""
+    import re
+
+    from gait_designer.planners import plan
+
+    folder = tmp_path / "held"
+    folder.mkdir()
+    text = (folders["arms_head"] / "robot.toml").read_text()
+    text = re.sub(r'^urdf = ".*"$', f'urdf = "{VARIANTS / "arms_head" / "robot.urdf"}"', text, flags=re.M)
+    toml = folder / "robot.toml"
+    toml.write_text(text + "\n[hold]\nl_shoulder_roll = 40.0\n")
+    held, free = load_robot(folder), load_robot(folders["arms_head"])
+    col = held.joint_names.index("l_shoulder_roll")
+    for planner in ("sway", "vip", "double-support"):
+        a, b = plan(held, planner, {"n_steps": 4}), plan(free, planner, {"n_steps": 4})
+        assert np.allclose(a.q[:, col], np.radians(40.0)) and np.allclose(b.q[:, col], 0.0)
+        moved = max(np.abs(a.base[:, :3] - b.base[:, :3]).max(), np.abs(a.com - b.com).max())
+        assert moved > 1e-3, planner
+        assert a.metrics["zmp_margin_min_m"] > 0.003, planner
+    assert plan(held, "sway", {"n_steps": 4}).metrics["zmp_error_max_m"] < 5e-4
+    toml.write_text(toml.read_text() + "l_knee = 10.0\n")
+    with pytest.raises(Exception, match="hold.l_knee"):
+        load_robot(folder)

@@ -119,7 +119,8 @@ def test_a_tab_adds_a_robot_only_it_sees_edits_it_and_its_files_go_with_it(toy_s
         assert first.wait_idle(30).robot == "student bot"
         scratch = first.tab_robots._scratch
         assert scratch is not None and scratch.is_dir()
-        tabs[0].close()
+        for t in tabs:             # which tab is which session is up to the connection order: close both
+            t.close()
         _wait(lambda: not scratch.exists())
     finally:
         for t in tabs:

@@ -363,7 +363,9 @@ def five_link_from_robot(robot: Robot, support: str = "left") -> FiveLink:
     """Lump ``robot`` into the 5-link model standing on its ``support`` leg (module docstring)."""
     model = robot.model
     data = model.createData()
-    pin.forwardKinematics(model, data, pin.neutral(model))
+    q = pin.neutral(model)
+    q[7:] = robot.hold_q                 # legs straight, the other joints as the planners hold them
+    pin.forwardKinematics(model, data, q)
     sup, sw = leg_layout(robot, support), leg_layout(robot, other(support))
     g = float(-model.gravity.linear[2])
     A = sup.ankle[[0, 2]]

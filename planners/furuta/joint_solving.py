@@ -72,11 +72,12 @@ def single_support_joints(robot: Robot, support: str, theta: np.ndarray, *, roll
     ``theta (N, 5)`` sagittal link angles [rad]; the optional ``(N,)`` (or
     scalar) arguments are the leg rolls ``roll_support``/``roll_swing``, the
     pelvis roll, the yaws of the pelvis and of both soles, and the sole
-    pitches (positive = heel up).  Joints outside the legs keep ``q_rest``.
+    pitches (positive = heel up).  Joints outside the legs keep ``q_rest`` (default: the robot's hold pose).
     """
     th = np.asarray(theta, dtype=float)
     n = th.shape[0]
-    q = np.zeros((n, robot.dof)) if q_rest is None else np.tile(np.asarray(q_rest, dtype=float), (n, 1))
+    rest = robot.hold_q if q_rest is None else np.asarray(q_rest, dtype=float)
+    q = np.tile(rest, (n, 1))
     sup, sw = leg_layout(robot, support), leg_layout(robot, other(support))
     beta = _column(n, pelvis_roll)
     rs, rw = _column(n, roll_support), _column(n, roll_swing)

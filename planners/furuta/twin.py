@@ -18,7 +18,7 @@ hips, small offsets between the joint lines — is planned on its **twin**:
 * every body of the robot is re-attached to the twin body of the same role
   (the leg joint nearest above it) with its mass, centre of mass and inertia
   as they are in the world at the zero pose; bodies outside the legs (arms,
-  head) join the root, held at their zero pose.
+  head) join the root, held at the robot's hold pose (``[hold]``, else zero).
 
 At the zero pose the twin and the robot have the same mass distribution,
 leg lengths and soles; a robot already in the conventions is its own twin
@@ -99,7 +99,9 @@ def _world_inertia(model: pin.Model, data: pin.Data, jid: int) -> pin.Inertia:
 def _build(robot: Robot) -> tuple[pin.Model, dict[str, Leg], np.ndarray]:
     """The twin's pinocchio model, its legs, and the robot's root origin in the twin's root frame."""
     model, data = robot.model, robot.model.createData()
-    pin.framesForwardKinematics(model, data, pin.neutral(model))
+    q_hold = pin.neutral(model)
+    q_hold[7:] = robot.hold_q                   # the arms (and the rest) as the planners hold them
+    pin.framesForwardKinematics(model, data, q_hold)
     legs_roles = {side: _roles(robot, side) for side in SIDES}
     by_id = {model.getJointId(j): (side, role) for side in SIDES
              for j, role in zip(robot.legs[side].joints, legs_roles[side])}
@@ -173,7 +175,7 @@ def twin_of(robot: Robot) -> tuple[Robot, np.ndarray]:
         model, legs, offset = _build(robot)
         twin = dataclasses.replace(robot, model=model, joint_names=tuple(model.names[2:]), legs=legs,
                                    stand_com_height=stand_com_height(robot), servos={}, servo_stiffness={},
-                                   locked_joints=())
+                                   locked_joints=(), hold={})
         if len(_TWINS) > 16:
             _TWINS.clear()
         entry = _TWINS[id(robot.model)] = (robot.model, twin, offset)
@@ -187,7 +189,7 @@ def retarget(motion: Motion, twin: Robot, robot: Robot, offset: np.ndarray) -> M
     base[:, :3] += np.einsum("nij,j->ni", R, offset)
     ids = [twin.legs[s].frame_id for s in SIDES]
     Rs, ps = frame_poses(twin, ids, motion.base, motion.q)
-    q = np.zeros((motion.n, robot.dof))
+    q = np.tile(robot.hold_q, (motion.n, 1))
     for k, side in enumerate(SIDES):
         sol = leg_ik(robot, side, base, ps[:, k], Rs[:, k])
         q[:, list(robot.legs[side].columns)] = sol.q
