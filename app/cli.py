@@ -268,8 +268,9 @@ def summary_text(result: GaitPlan) -> str:
         f"support margin min {fmt('zmp_margin_min_m', 1000, ' mm')}",
         f"  knee max {fmt('knee_angle_max_deg', 1, ' deg', '.1f')}, KSI {fmt('ksi_mean', spec='.3f')}, "
         f"KTI {fmt('kti_mean', spec='.3f')}, knee torque rms {fmt('knee_torque_rms_Nm', 1, ' N m', '.3f')}",
-        f"  energy {fmt('energy_J', 1, ' J')}, per cycle {fmt('energy_cycle_J', 1, ' J')} "
-        f"(electrical {fmt('electrical_energy_cycle_J', 1, ' J', '.1f')}); "
+        f"  actuator energy per cycle {fmt('electrical_energy_cycle_J', 1, ' J', '.1f')} (Kurazume Table I's "
+        f"quantity), whole walk {fmt('electrical_energy_J', 1, ' J', '.1f')}; mechanical work per cycle "
+        f"{fmt('energy_cycle_J', 1, ' J')}, whole walk {fmt('energy_J', 1, ' J')}; "
         f"waist height range {fmt('waist_height_range_m', 1000, ' mm', '.1f')}; "
         f"fastest joint {fmt('joint_speed_max_rad_s', 1, ' rad/s')}",
     ]

@@ -13,10 +13,10 @@ from gait_designer.robots import Robot
 
 #: (metric key, label, unit shown, factor from the stored SI value, digits)
 METRICS: tuple[tuple[str, str, str, float, int], ...] = (
-    ("energy_J", "Mechanical energy (∫ abs(τ·q̇) dt), whole walk", "J", 1.0, 2),
-    ("energy_cycle_J", "Mechanical energy per cycle (2 steps)", "J", 1.0, 2),
-    ("electrical_energy_J", "Electrical energy (with Joule heat), whole walk", "J", 1.0, 1),
-    ("electrical_energy_cycle_J", "Electrical energy per cycle (Kurazume Table I)", "J", 1.0, 1),
+    ("electrical_energy_cycle_J", "Actuator energy per cycle (Kurazume Table I's quantity)", "J", 1.0, 1),
+    ("electrical_energy_J", "Actuator energy (electrical, with Joule heat), whole walk", "J", 1.0, 1),
+    ("energy_cycle_J", "Mechanical work per cycle (2 steps)", "J", 1.0, 2),
+    ("energy_J", "Mechanical work (∫ abs(τ·q̇) dt), whole walk", "J", 1.0, 2),
     ("zmp_error_rms_m", "ZMP error, RMS", "mm", 1000.0, 2),
     ("zmp_error_max_m", "ZMP error, max", "mm", 1000.0, 2),
     ("zmp_margin_min_m", "Support margin, min", "mm", 1000.0, 1),

@@ -67,7 +67,8 @@ class Robot:
     ``defaults`` the ``[defaults]`` table: parameter defaults of this robot
     ({name: number or choice}) that the planners use where the user sets none;
     ``hold`` the ``[hold]`` table: joints outside the legs and the angle [rad]
-    the planners hold them at (0 for the others, :attr:`hold_q`).
+    the planners hold them at (0 for the others, :attr:`hold_q`); ``limits``
+    the ``[limits]`` table (``step_length_max_m``), checked by the planners' evaluation.
     """
 
     name: str
@@ -86,6 +87,7 @@ class Robot:
     servo_stiffness: dict[str, float] = field(default_factory=dict)
     defaults: dict[str, float | str] = field(default_factory=dict)
     hold: dict[str, float] = field(default_factory=dict)
+    limits: dict[str, float] = field(default_factory=dict)
 
     @property
     def hold_q(self) -> np.ndarray:
@@ -224,6 +226,7 @@ def _build(folder: Path) -> Robot:
     stiffness = _servo_stiffness(toml_path, data)
     defaults = _defaults(toml_path, data)
     hold = _hold(toml_path, data, model, joint_names, legs)
+    limits = _limits(toml_path, data)
     name = data.get("name", folder.name)
     if not isinstance(name, str) or not name:
         raise RobotError("expected a non-empty string", path=toml_path, key="name")
@@ -232,7 +235,7 @@ def _build(folder: Path) -> Robot:
         name=name, folder=folder, toml_path=toml_path, urdf_path=urdf_path, model=model,
         joint_names=joint_names, legs=legs, sole_length=sole_length, sole_width=sole_width,
         stand_com_height=com_height, servos=servos, info=dict(info), locked_joints=locked,
-        servo_stiffness=stiffness, defaults=defaults, hold=hold,
+        servo_stiffness=stiffness, defaults=defaults, hold=hold, limits=limits,
     )
 
 
@@ -303,6 +306,18 @@ def pinocchio_model(urdf_path: Path) -> tuple[pin.Model, tuple[str, ...]]:
     if model.njoints < 2 or model.joints[1].nq != 7:
         raise RobotError("expected a URDF with a single root link and actuated joints", path=urdf_path)
     return model, locked
+
+
+LIMIT_KEYS = ("step_length_max_m",)
+
+
+def _limits(path: Path, data: dict[str, Any]) -> dict[str, float]:
+    """The optional ``[limits]`` table: the robot's known walking limits (positive numbers, ``LIMIT_KEYS``)."""
+    table = _table(path, data, "limits", required=False)
+    unknown = sorted(set(table) - set(LIMIT_KEYS))
+    if unknown:
+        raise RobotError(f"unknown limit; known: {', '.join(LIMIT_KEYS)}", path=path, key=f"limits.{unknown[0]}")
+    return {k: _positive(path, table, f"limits.{k}", k) for k in table}
 
 
 def _hold(path: Path, data: dict[str, Any], model: pin.Model, joint_names: tuple[str, ...],

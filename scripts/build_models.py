@@ -176,6 +176,10 @@ def toml_text(model: RobotModel, com_height: float | None) -> str:
                 f"# COM height over the floor with the soles flat and the hip-to-ankle distance at "
                 f"{CROUCH_RATIO} of the stretched leg",
                 f"com_height = {_toml_value(round(com_height, 4))}", ""]
+    if spec.limits:
+        out += ["[limits]", "# walking limits the papers report (a plan beyond them warns)"]
+        out += [f"{k} = {_toml_value(v)}" for k, v in spec.limits.items()]
+        out.append("")
     out += ["[info]", "# figures as published (display and tests only; the model's own are computed from the URDF)",
             f"title = {_toml_value(spec.title)}", f"dof = {spec.dof}"]
     out += [f"{k} = {_toml_value(v)}" for k, v in spec.info.items()]

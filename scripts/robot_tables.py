@@ -175,6 +175,7 @@ class RobotSpec:
     arms: ArmSpec | None = None
     head: HeadSpec | None = None
     servo_note: str = ""
+    limits: dict[str, float] = field(default_factory=dict)   # robot.toml [limits]: walking limits from the papers
 
 
 def box(name: str, kind: str, size: tuple[float, float, float], xyz: tuple[float, float, float],
@@ -300,6 +301,8 @@ MK4 = RobotSpec(
 )
 
 MK5 = RobotSpec(
+    # Furuta et al. Sec. 2: Mk.5 "walks with a 0.7 s period and a 50 mm maximum step"
+    limits={"step_length_max_m": 0.05},
     name="mk5", title="ESYS humanoid Mk.5 (2000): full body, two arms, stereo camera head, SAGE CPU", dof=24,
     info={"height_m": 0.356, "leg_length_m": 0.202, "mass_kg": 1.900, "source": _PAPER},
     servo=_rc(9.5, 0.045, 1.8),

@@ -145,3 +145,15 @@ def test_plan_file_round_trip_without_nan(walk):
     assert back.n == walk.n and np.allclose(back.q, walk.q, atol=1e-9)
     assert back.metrics["energy_J"] == pytest.approx(walk.metrics["energy_J"])
     assert doc["params"]["sway_width"] == walk.params["sway_width"]
+
+
+def test_a_step_beyond_the_robots_known_limit_warns():
+    """Mk.5 walks with a 50 mm maximum step (Furuta Sec. 2, robots/mk5/robot.toml [limits]): longer steps warn."""
+    from gait_designer.planners.common.walking_limits import step_lengths
+
+    long = plan("mk5", "sway", {"n_steps": 4, "step_length": 0.08})
+    assert max(step_lengths(long.footsteps)) == pytest.approx(0.08, abs=1e-9)
+    assert any("50 mm maximum step" in w for w in long.warnings), long.warnings
+    ok = plan("mk5", "sway", {"n_steps": 4, "step_length": 0.05})
+    assert not any("maximum step" in w for w in ok.warnings)
+    assert not any("maximum step" in w for w in plan("mk3", "sway", {"n_steps": 4, "step_length": 0.08}).warnings)

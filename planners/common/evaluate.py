@@ -42,6 +42,7 @@ import numpy as np
 from gait_designer.planners.common.footsteps import SIDES
 from gait_designer.planners.common.gait import GaitPlan, Motion
 from gait_designer.planners.common.support_polygon import intervals, support_margin
+from gait_designer.planners.common.walking_limits import limit_warnings
 from gait_designer.planners.errors import PlannerError
 from gait_designer.robots import Robot
 from gait_designer.robots.dynamics import electrical_energy, electrical_power, energy
@@ -260,6 +261,7 @@ def evaluate(robot: Robot, motion: Motion, *, planner: str, params: dict[str, An
     soles, sole_miss = sole_warnings(t, feet, walk.soles)
     metrics["sole_error_max_m"] = sole_miss
     warnings = list(motion.warnings) + zmp_warnings(t, margin, support) + joint_warnings(robot, t, q, qdot) + soles
+    warnings += limit_warnings(robot, motion.footsteps)
     return GaitPlan(
         robot=robot.name, planner=planner, params=dict(params), dt=dt, t=t, com=com, zmp_ref=zmp_ref, zmp=zmp,
         base=base, feet=feet, support=support, joint_names=tuple(robot.joint_names), q=q, warnings=warnings,
