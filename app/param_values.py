@@ -10,7 +10,14 @@ from gait_designer.robots import Robot
 
 
 def defaults(spec: Planner, robot: Robot) -> dict[str, Any]:
-    """Every parameter's default for ``robot`` (the planner's own default where the robot's cannot be computed)."""
+    """Every parameter's default for ``robot``: its robot.toml ``[defaults]``, else the robot-derived or declared
+    default for its size (the planner's own default where the robot's cannot be computed)."""
+    from gait_designer.planners.common.params import resolve
+
+    try:
+        return dict(resolve(spec.params, {}, robot=robot, planner=spec.name))
+    except PlannerError:
+        pass
     out = {}
     for p in spec.params_for(robot):
         try:
@@ -38,7 +45,8 @@ def follow_robot(spec: Planner, values: Mapping[str, Any], old: Robot, new: Robo
     out = dict(values)
     old_defaults, new_defaults = defaults(spec, old), defaults(spec, new)
     for p in spec.params_for(new):
-        dependent = p.robot_default is not None or bool(p.scale)
+        dependent = (p.robot_default is not None or bool(p.scale)
+                     or p.name in getattr(old, "defaults", {}) or p.name in getattr(new, "defaults", {}))
         if dependent and out.get(p.name) == old_defaults.get(p.name):
             out[p.name] = new_defaults[p.name]
         elif p.name in out:

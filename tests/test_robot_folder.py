@@ -158,3 +158,21 @@ def test_missing_urdf_file(folder: Path):
 
 def test_folder_without_robot_toml(tmp_path: Path):
     expect_error(tmp_path, "robot.toml")
+
+
+def test_the_designer_starts_a_robot_at_its_robot_toml_defaults(tmp_path):
+    """A robot.toml [defaults] value is what the designer's sliders start at, as on the command line."""
+    import shutil
+
+    from gait_designer.app.param_values import defaults
+    from gait_designer.planners import get_planner
+    from gait_designer.robots import load_robot
+
+    folder = tmp_path / "bot"
+    shutil.copytree(load_robot("mk3").folder, folder)
+    toml = folder / "robot.toml"
+    toml.write_text(toml.read_text() + "\n[defaults]\nstep_length = 0.03\nstep_period = 0.8\n")
+    robot = load_robot(folder)
+    values = defaults(get_planner("sway"), robot)
+    assert values["step_length"] == 0.03 and values["step_period"] == 0.8
+    assert defaults(get_planner("sway"), load_robot("mk3"))["step_length"] == 0.04
