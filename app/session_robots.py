@@ -66,8 +66,7 @@ def add_robot(s: Any, filename: str, content: bytes, client: Any) -> str | None:
     try:
         label = s.tab_robots.add(filename, content)
     except UploadError as exc:
-        s.last_error = str(exc)
-        s.notify("Robot not added", str(exc), client=client, auto_close=20.0)
+        _refused(s, "Robot not added", exc, client)
         return None
     with s._lock:
         s.panel.show_robot_options(robot_labels(s))
@@ -82,12 +81,17 @@ def apply_robot_toml(s: Any, text: str, client: Any) -> bool:
         try:
             robot = s.tab_robots.edit(label, text)
         except UploadError as exc:
-            s.last_error = str(exc)
-            s.notify("robot.toml not applied", str(exc), client=client, auto_close=20.0)
+            _refused(s, "robot.toml not applied", exc, client)
             return False
         switch_robot(s, label, robot)
     s.request_plan()
     return True
+
+
+def _refused(s: Any, title: str, exc: Exception, client: Any) -> None:
+    """Say why in a notification (and in ``s.last_error``); the tab keeps its robot."""
+    s.last_error = str(exc)
+    s.notify(title, str(exc), client=client, auto_close=20.0)
 
 
 def download_robot_toml(s: Any, client: Any) -> None:

@@ -54,3 +54,28 @@ def hoap1():
     from gait_designer.robots import load_robot
 
     return load_robot("hoap1")
+
+
+# --- the designer's server with the toy planner (fast plans), one per test ---
+
+
+@pytest.fixture
+def toy_server(monkeypatch):
+    """A designer on mk3 with the toy planner, planning in threads (no child processes)."""
+    from gait_designer.app.server import start_server
+    from gait_designer.testing import toy_planner
+
+    toy_planner.install(monkeypatch)
+    designer = start_server(robot="mk3", planner="toy", port=0, processes=False)
+    yield designer
+    designer.stop()
+
+
+def wait_until(predicate, timeout: float = 20.0) -> None:
+    """Poll ``predicate`` until it holds; fail after ``timeout`` seconds."""
+    import time
+
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        assert time.monotonic() < deadline, "timed out waiting"
+        time.sleep(0.01)

@@ -4,17 +4,15 @@ from __future__ import annotations
 import io
 import re
 import stat
-import time
 import zipfile
 from pathlib import Path
 
 import pytest
+from conftest import wait_until
 
 from gait_designer.app import session_robots
 from gait_designer.app.robot_upload import MAX_FILES, MAX_UPLOAD_BYTES, UploadError, unpack_robot
-from gait_designer.app.server import start_server
 from gait_designer.app.viser_internals import upload_states
-from gait_designer.testing import toy_planner as _toy_planner
 from gait_designer.testing.viser_client import FakeTab
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -82,21 +80,6 @@ def test_an_oversized_upload_is_refused_before_it_is_read(tmp_path):
         unpack_robot("big.zip", b"\0" * (MAX_UPLOAD_BYTES + 1), tmp_path)
 
 
-@pytest.fixture
-def toy_server(monkeypatch):
-    _toy_planner.install(monkeypatch)
-    designer = start_server(robot="mk3", planner="toy", port=0, processes=False)
-    yield designer
-    designer.stop()
-
-
-def _wait(predicate, timeout=20.0):
-    deadline = time.monotonic() + timeout
-    while not predicate():
-        assert time.monotonic() < deadline
-        time.sleep(0.02)
-
-
 def test_a_tab_adds_a_robot_only_it_sees_edits_it_and_its_files_go_with_it(toy_server):
     tabs = [FakeTab(toy_server.port), FakeTab(toy_server.port)]
     first, second = toy_server.wait_for_sessions(2)
@@ -121,7 +104,7 @@ def test_a_tab_adds_a_robot_only_it_sees_edits_it_and_its_files_go_with_it(toy_s
         assert scratch is not None and scratch.is_dir()
         for t in tabs:             # which tab is which session is up to the connection order: close both
             t.close()
-        _wait(lambda: not scratch.exists())
+        wait_until(lambda: not scratch.exists())
     finally:
         for t in tabs:
             t.close()
@@ -134,7 +117,7 @@ def test_a_robot_upload_may_be_larger_than_a_preset_but_not_than_its_cap(toy_ser
         states = upload_states(session.target)
         big = tab.start_upload("Add robot", "huge.zip", MAX_UPLOAD_BYTES + 1, part_count=100)
         ok = tab.start_upload("Add robot", "bot.zip", 1_000_000, part_count=10)
-        _wait(lambda: ok in states)
+        wait_until(lambda: ok in states)
         assert big not in states
     finally:
         tab.close()

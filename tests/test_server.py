@@ -14,6 +14,7 @@ import time
 
 import numpy as np
 import pytest
+from conftest import wait_until
 
 from gait_designer import planners
 from gait_designer.app import planview as pv
@@ -207,14 +208,6 @@ def test_builtin_presets_are_valid_and_reproduce_the_papers():
 
 # -- designer plumbing (any planner) -------------------------------------------------
 
-@pytest.fixture
-def toy_server(monkeypatch):
-    _toy_planner.install(monkeypatch)
-    designer = start_server(robot="mk3", planner="toy", port=0, processes=False)
-    yield designer
-    designer.stop()
-
-
 def _tab_session(designer, count=1):
     tabs = [FakeTab(designer.port) for _ in range(count)]
     sessions = designer.wait_for_sessions(count)
@@ -266,7 +259,7 @@ def test_an_oversized_upload_is_dropped_before_it_is_buffered(toy_server):
         states = upload_states(session.target)          # viser's upload buffers
         big = tab.start_upload("Load preset", "huge.json", MAX_PRESET_BYTES + 1, part_count=100)
         small = tab.start_upload("Load preset", "ok.json", 100)
-        _wait(lambda: small in states)          # messages are handled in order: the big one came first
+        wait_until(lambda: small in states)          # messages are handled in order: the big one came first
         assert big not in states
     finally:
         tab.close()
@@ -333,13 +326,6 @@ def _toy_request(robot, seq, log, **values):
                        on_error=lambda exc, s: log.append((s, "error", str(exc))))
 
 
-def _wait(predicate, timeout=20.0):
-    deadline = time.monotonic() + timeout
-    while not predicate():
-        assert time.monotonic() < deadline
-        time.sleep(0.01)
-
-
 def test_pool_keeps_one_pending_request_per_session(monkeypatch):
     _toy_planner.install(monkeypatch)
     robot = load_robot("mk3")
@@ -350,7 +336,7 @@ def test_pool_keeps_one_pending_request_per_session(monkeypatch):
         time.sleep(0.05)
         for seq in range(2, 8):
             pool.submit("a", _toy_request(robot, seq, log, delay=0.0, step_length=0.01 * seq))
-        _wait(pool.idle)
+        wait_until(pool.idle)
         # the running request finished (it is not iterative and short), the queued ones collapsed to the newest
         assert [entry[0] for entry in log] == [1, 7]
         assert log[-1][2]["step_length"] == pytest.approx(0.07)
@@ -375,11 +361,11 @@ def test_pool_is_fair_between_sessions(monkeypatch):
     spammer = threading.Thread(target=busy_tab)
     try:
         spammer.start()
-        _wait(lambda: len(log) >= 2)
+        wait_until(lambda: len(log) >= 2)
         submitted_at = len(log)
         pool.submit("quiet", PlanRequest(robot=robot, planner="toy", values={"delay": 0.0}, seq=1, quick_first=False,
                                          on_result=lambda plan, final, s: log.append(("quiet", final, None))))
-        _wait(lambda: any(e[0] == "quiet" for e in log))
+        wait_until(lambda: any(e[0] == "quiet" for e in log))
         # the quiet tab waits for at most the busy tab's running plan (and one already queued before it),
         # not for the busy tab's stream of newer requests
         quiet_at = next(i for i, e in enumerate(log) if e[0] == "quiet")
@@ -399,7 +385,7 @@ def test_pool_cancels_a_superseded_long_plan(monkeypatch):
         pool.submit("a", _toy_request(robot, 1, log, delay=3.0))
         time.sleep(0.3)                      # longer than the patience: the running plan is cancelled
         pool.submit("a", _toy_request(robot, 2, log, delay=0.0))
-        _wait(pool.idle, timeout=20.0)
+        wait_until(pool.idle, timeout=20.0)
         assert [e[0] for e in log] == [2]            # the long plan never delivered a result
         assert pool.cancelled >= 1
     finally:
@@ -483,9 +469,10 @@ def test_shared_mode_drives_one_session_from_every_tab(monkeypatch):
         tabs[1].watchers.append(lambda msg, now: seen.append(msg) if msg.get("uuid") == uuid and
                                 "value" in (msg.get("updates") or {}) else None)
         tabs[0].set_value("Step length", 0.058)
-        _wait(lambda: session.plan.params["step_length"] == pytest.approx(0.058) and not session.context.pool.busy(0))
+        wait_until(lambda: session.plan.params["step_length"] == pytest.approx(0.058)
+                   and not session.context.pool.busy(0))
         assert len(designer.sessions) == 1                            # tabs do not get sessions of their own
-        _wait(lambda: any(m["updates"]["value"] == pytest.approx(0.058) for m in seen))   # the other tab follows
+        wait_until(lambda: any(m["updates"]["value"] == pytest.approx(0.058) for m in seen))   # the other tab follows
         for t in tabs:
             t.close()
     finally:
@@ -619,7 +606,7 @@ def test_the_newest_simulation_wins_and_a_stale_one_is_dropped(sway_server, tab)
         tab.panel.export_rate.value = 25.0                    # → a check at 25 Hz replaces it
         check = tab.wait_simulation(90)
         assert check is not None and check.rate_hz == pytest.approx(25.0)
-        _wait(lambda: not sway_server.simulator.busy(tab.key), 60)
+        wait_until(lambda: not sway_server.simulator.busy(tab.key), 60)
         assert shown == [25.0] and tab.sim.check is check
         assert "25 Hz" in tab.panel.sim_status.content
         # the compensation checkbox re-checks the table without it
@@ -633,7 +620,7 @@ def test_the_newest_simulation_wins_and_a_stale_one_is_dropped(sway_server, tab)
         tab.simulate()
         tab.panel.param_handles["step_length"].value = round(float(tab.plan.params["step_length"]) + 0.002, 3)
         tab.wait_idle(60)
-        _wait(lambda: not sway_server.simulator.busy(tab.key), 60)
+        wait_until(lambda: not sway_server.simulator.busy(tab.key), 60)
         assert tab.sim.check is None and "/sim/robot" not in _scene_names(tab)
     finally:
         tab.sim._on_result = original
@@ -663,12 +650,12 @@ def test_simulation_pool_keeps_the_newest_request_per_tab():
 
     try:
         pool.submit("a", request(10.0, 1))
-        _wait(lambda: started == [10.0])
+        wait_until(lambda: started == [10.0])
         for seq, rate in ((2, 20.0), (3, 30.0), (4, 40.0)):       # while 1 runs: each replaces the pending one
             pool.submit("a", request(rate, seq))
         pool.submit("b", request(99.0, 1))
         release.set()
-        _wait(lambda: not pool.busy("a") and not pool.busy("b"))
+        wait_until(lambda: not pool.busy("a") and not pool.busy("b"))
         assert started == [10.0, 40.0, 99.0] or started == [10.0, 99.0, 40.0]
         assert sorted(got, key=lambda x: x[1][0]) == [(4, (40.0, True)), (1, (99.0, True))]   # 1 of "a" was stale
         pool.submit("a", request(50.0, 5))
