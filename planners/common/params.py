@@ -153,16 +153,28 @@ def _robot_default(p: Param, robot: Robot | None, value: Any, planner: str) -> f
 SIZE_BAND = (0.15, 0.30)   # [m] leg lengths (hip centre to sole) the defaults and ranges are chosen for
 
 
+_SIZE_FACTORS: dict[int, tuple[object, float]] = {}   # model id → (model, factor): leg_length costs ~2 ms
+
+
 def size_factor(robot: Robot | None) -> float:
     """k = L / 0.30 above the band, L / 0.15 below it, 1 inside (L the robot's leg length, ``SIZE_BAND``).
 
     Length parameters scale by k, periods by √k — the time constant √(h/g)
     of the robot's pendulum scales with the square root of its size — angular
     rates by 1/√k and angular accelerations by 1/k (dynamic similarity: the
-    same angles at the same fraction of the step).
+    same angles at the same fraction of the step).  Cached per robot model.
     """
     if robot is None:
         return 1.0
+    entry = _SIZE_FACTORS.get(id(robot.model))
+    if entry is None or entry[0] is not robot.model:
+        if len(_SIZE_FACTORS) > 256:
+            _SIZE_FACTORS.clear()
+        entry = _SIZE_FACTORS[id(robot.model)] = (robot.model, _size_factor(robot))
+    return entry[1]
+
+
+def _size_factor(robot: Robot) -> float:
     from gait_designer.robots.errors import RobotError
     from gait_designer.robots.geometry import leg_length
 
@@ -181,11 +193,16 @@ def _nice(step: float) -> float:
     return round((5 if mant >= 5 else 2 if mant >= 2 else 1) * 10 ** exp, 12)
 
 
+def size_scale(kind: str, factor: float) -> float:
+    """The multiplier of a ``"length"``, ``"time"``, ``"rate"`` or ``"accel"`` quantity for size factor ``factor``."""
+    return {"length": factor, "time": math.sqrt(factor), "rate": 1 / math.sqrt(factor), "accel": 1 / factor}[kind]
+
+
 def scaled(p: Param, factor: float) -> Param:
     """``p`` with its default, range and step scaled for a robot of size factor ``factor`` (:func:`size_factor`)."""
     if factor == 1.0 or not p.scale or p.is_choice:
         return p
-    k = {"length": factor, "time": math.sqrt(factor), "rate": 1 / math.sqrt(factor), "accel": 1 / factor}[p.scale]
+    k = size_scale(p.scale, factor)
     step = _nice(p.step * k) if p.step else p.step
     grid = (lambda v: round(round(v / step) * step, 12)) if step else (lambda v: v)
     return dataclasses.replace(p, default=grid(float(p.default) * k),

@@ -70,7 +70,7 @@ import numpy as np
 
 from gait_designer.planners.common.context import PlanContext
 from gait_designer.planners.common.gait import Footprint, Motion
-from gait_designer.planners.common.params import Param, shared, size_factor
+from gait_designer.planners.common.params import Param, shared, size_factor, size_scale
 from gait_designer.planners.common.planner import Planner
 from gait_designer.planners.common.polynomials import cubic
 from gait_designer.planners.errors import InfeasiblePlanError
@@ -185,7 +185,7 @@ def _design(robot: Robot, params: dict[str, Any]) -> _Design:
     require_hip_yaw(robot, turn)
     legs = {s: leg_layout(robot, s) for s in SIDES}
     theta_table, rate_table = TABLE3[str(params["final_state"])]
-    k = 1.0 / math.sqrt(size_factor(robot))            # Mk.3's rates on a robot of another size (final_states)
+    k = size_scale("rate", size_factor(robot))            # Mk.3's rates on a robot of another size (final_states)
     theta_row, rate_row = table_to_b1(theta_table, tuple(r * k for r in rate_table))
     bend = math.radians(float(params["knee_bend"]))
     landing = landing_posture(legs["left"], legs["right"], theta_row)

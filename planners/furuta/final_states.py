@@ -79,7 +79,7 @@ import numpy as np
 
 from gait_designer.planners.common.context import PlanContext
 from gait_designer.planners.common.gait import Footprint, Motion
-from gait_designer.planners.common.params import Param, shared, size_factor
+from gait_designer.planners.common.params import Param, shared, size_factor, size_scale
 from gait_designer.planners.common.planner import Planner
 from gait_designer.planners.common.polynomials import quintic
 from gait_designer.planners.errors import InfeasiblePlanError, ParamError
@@ -169,7 +169,7 @@ def _steady_row(params: dict[str, Any], robot: Robot) -> tuple[tuple[float, ...]
         return (tuple(float(params[f"theta_f_{i}"]) for i in range(1, 6)),
                 tuple(float(params[f"dtheta_f_{i}"]) for i in range(1, 6)))
     theta, rate = TABLE3[choice]
-    k = 1.0 / math.sqrt(size_factor(robot))
+    k = size_scale("rate", size_factor(robot))
     return theta, tuple(r * k for r in rate)
 
 
