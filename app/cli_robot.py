@@ -34,12 +34,10 @@ def add_robot_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def _urdf_file(path: Path) -> Path:
+    from gait_designer.robots.robot_init import folder_urdf
+
     if path.is_dir():
-        found = sorted(p for p in path.glob("*.urdf") if p.is_file())
-        if len(found) != 1:
-            names = ", ".join(p.name for p in found) or "none"
-            raise AppError(f"{path}: expected exactly one .urdf file in the folder, found {names}; name the file")
-        return found[0].resolve()
+        return folder_urdf(path)
     if not path.is_file():
         raise AppError(f"{path}: no such URDF file or folder")
     return path.resolve()

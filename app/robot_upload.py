@@ -134,7 +134,7 @@ def _check_meshes(urdf: Path, root: Path) -> None:
 def _robot_in(root: Path) -> tuple[Robot, str, bool]:
     """Load the robot folder ``root`` (inferring its robot.toml when it has none): robot, toml text, inferred."""
     from gait_designer.robots.model import check_urdf_xml
-    from gait_designer.robots.robot_init import infer_robot
+    from gait_designer.robots.robot_init import folder_urdf, infer_robot
     from gait_designer.robots.robot_toml import robot_toml_text
 
     toml = root / "robot.toml"
@@ -147,12 +147,10 @@ def _robot_in(root: Path) -> tuple[Robot, str, bool]:
         check_urdf_xml(robot.urdf_path)
         _check_meshes(robot.urdf_path, root)
         return robot, toml.read_text(), False
-    urdfs = sorted(p for p in root.glob("*.urdf") if p.is_file())
-    if len(urdfs) != 1:
-        raise UploadError(f"expected one .urdf file in the upload's folder, found {len(urdfs)}; or add a robot.toml")
-    check_urdf_xml(urdfs[0])
-    _check_meshes(urdfs[0], root)
-    text = robot_toml_text(infer_robot(urdfs[0]), urdf=urdfs[0].name)
+    urdf = folder_urdf(root, hint="or add a robot.toml")
+    check_urdf_xml(urdf)
+    _check_meshes(urdf, root)
+    text = robot_toml_text(infer_robot(urdf), urdf=urdf.name)
     toml.write_text(text)
     return load_robot(root), text, True
 

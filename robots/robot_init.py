@@ -38,7 +38,7 @@ from gait_designer.robots.model import SIDES, pinocchio_model
 from gait_designer.robots.servos import SERVO_TYPES
 from gait_designer.robots.urdf_legs import LegChain, ZeroPose, find_legs, zero_pose
 
-__all__ = ["InferredLeg", "InferredRobot", "infer_robot"]
+__all__ = ["InferredLeg", "InferredRobot", "folder_urdf", "infer_robot"]
 
 SOLE_FACE_TOLERANCE = 1e-3    # [m] points this close to a foot's lowest point make its sole face
 SOLE_FRAME_TOLERANCE = 2e-3   # [m] an existing frame this close to the sole centre, and level, is the sole frame
@@ -159,11 +159,18 @@ def _servo_map(model: pin.Model, legs: dict[str, InferredLeg], servo_type: str |
     return {joint: _servo_entry(model, joint, k + 1, servo_type) for k, joint in enumerate(order)}
 
 
-def _name(urdf_path: Path) -> str:
-    import defusedxml.ElementTree as SafeET
+def _name(model: pin.Model, urdf_path: Path) -> str:
+    """The URDF's robot name (as pinocchio read it), cleaned for a robot.toml; the file's stem without one."""
+    return re.sub(r"[^A-Za-z0-9_.-]+", "_", model.name or urdf_path.stem).strip("_") or "robot"
 
-    raw = SafeET.parse(str(urdf_path)).getroot().get("name") or urdf_path.stem
-    return re.sub(r"[^A-Za-z0-9_.-]+", "_", raw).strip("_") or "robot"
+
+def folder_urdf(folder: Path, *, hint: str = "name the file") -> Path:
+    """The one ``.urdf`` file directly in ``folder``; :class:`RobotError` (ending with ``hint``) for none or several."""
+    found = sorted(p for p in Path(folder).glob("*.urdf") if p.is_file())
+    if len(found) != 1:
+        names = ", ".join(p.name for p in found) or "none"
+        raise RobotError(f"expected exactly one .urdf file in the folder, found {names}; {hint}", path=folder)
+    return found[0].resolve()
 
 
 def infer_robot(urdf_path: Path, *, servo_type: str | None = None) -> InferredRobot:
@@ -177,7 +184,7 @@ def infer_robot(urdf_path: Path, *, servo_type: str | None = None) -> InferredRo
     hips = [zp.data.oMi[chains[s].joint_ids[0]].translation[2] for s in SIDES]
     soles = [legs[s].sole_centre[2] for s in SIDES]
     return InferredRobot(
-        name=_name(urdf_path), urdf_path=urdf_path, legs=legs,
+        name=_name(model, urdf_path), urdf_path=urdf_path, legs=legs,
         sole_length=min(leg.sole_size[0] for leg in legs.values()),
         sole_width=min(leg.sole_size[1] for leg in legs.values()),
         mass=float(sum(i.mass for i in model.inertias)), leg_length=float(np.mean(np.subtract(hips, soles))),

@@ -37,7 +37,7 @@ from gait_designer.robots.model import SIDES, Robot
 __all__ = ["STAND_RATIO", "stand_com_height", "stand_configuration"]
 
 STAND_RATIO = 0.93   # [-] hip-to-ankle distance of the standing pose over the stretched leg's
-_CACHE: dict[tuple[int, float], float] = {}
+_CACHE: dict[tuple[int, float], tuple[object, float]] = {}   # (model id, ratio) → (model, height)
 
 
 def _lowering(robot: Robot, ratio: float) -> float:
@@ -82,7 +82,10 @@ def stand_com_height(robot: Robot) -> float:
     if robot.stand_com_height is not None:
         return float(robot.stand_com_height)
     key = (id(robot.model), STAND_RATIO)
-    if key not in _CACHE:
+    entry = _CACHE.get(key)
+    if entry is None or entry[0] is not robot.model:      # an id is reused only once its model is gone
         base, q = stand_configuration(robot)
-        _CACHE[key] = float(center_of_mass(robot, base[None], q[None])[0, 2])
-    return _CACHE[key]
+        if len(_CACHE) > 64:
+            _CACHE.clear()
+        entry = _CACHE[key] = (robot.model, float(center_of_mass(robot, base[None], q[None])[0, 2]))
+    return entry[1]

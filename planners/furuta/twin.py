@@ -7,10 +7,9 @@ in that order, with hip, knee, ankle and sole on one vertical line
 URDF says otherwise — negated axes, another order, a root link away from the
 hips, small offsets between the joint lines — is planned on its **twin**:
 
-* the twin's root frame lies at the middle of the two hip centres
-  (``robots.ik.leg_geometry``), ``ROOT_ABOVE_HIPS`` above it would be a
-  choice; here it is at the actual root's height, so its waist height is the
-  robot's;
+* the twin's root frame lies above the middle of the two hip centres
+  (``robots.ik.leg_geometry``), at the robot root's height, so its waist
+  height is the robot's;
 * each twin leg has the canonical joints at the points of the robot's leg,
   moved onto the vertical through its hip centre: the hip axes at the hip
   centre, the knee at the knee joint's height, the ankle axes at the ankle
@@ -65,13 +64,17 @@ def needs_twin(robot: Robot) -> bool:
     return bool(np.abs((hips[0][:2] + hips[1][:2]) / 2).max() > 1e-9)      # the root is not above the hips
 
 
-def _roles(robot: Robot, side: str) -> list[str]:
-    """Canonical role names of a leg's joints, in its chain order (``hip_yaw`` … ``ankle_roll``)."""
+def _leg_joints(robot: Robot) -> dict[str, list[tuple[str, str, int]]]:
+    """Each leg's joints in chain order as (name, canonical role ``hip_yaw`` … ``ankle_roll``, axis sign ±1)."""
     zp = zero_pose(robot.model, robot.urdf_path)
-    ids = [robot.model.getJointId(j) for j in robot.legs[side].joints]
-    kinds, _ = joint_roles(zp, ids)
-    knee = [i for i, k in enumerate(kinds) if k == "pitch"][1]
-    return [("knee" if i == knee else ("hip_" if i < knee else "ankle_") + k) for i, k in enumerate(kinds)]
+    out = {}
+    for side in SIDES:
+        names = robot.legs[side].joints
+        kinds, signs = joint_roles(zp, [robot.model.getJointId(j) for j in names])
+        knee = [i for i, k in enumerate(kinds) if k == "pitch"][1]
+        roles = [("knee" if i == knee else ("hip_" if i < knee else "ankle_") + k) for i, k in enumerate(kinds)]
+        out[side] = list(zip(names, roles, signs))
+    return out
 
 
 def _role_order(roles: list[str]) -> list[str]:
@@ -102,65 +105,52 @@ def _build(robot: Robot) -> tuple[pin.Model, dict[str, Leg], np.ndarray]:
     q_hold = pin.neutral(model)
     q_hold[7:] = robot.hold_q                   # the arms (and the rest) as the planners hold them
     pin.framesForwardKinematics(model, data, q_hold)
-    legs_roles = {side: _roles(robot, side) for side in SIDES}
-    by_id = {model.getJointId(j): (side, role) for side in SIDES
-             for j, role in zip(robot.legs[side].joints, legs_roles[side])}
+    leg_joints = _leg_joints(robot)
+    by_id = {model.getJointId(j): (side, role) for side in SIDES for j, role, _ in leg_joints[side]}
     hips = {side: np.asarray(leg_geometry(robot, side).hip, dtype=float) for side in SIDES}
     root = np.r_[(hips["left"][:2] + hips["right"][:2]) / 2, 0.0]
     twin = pin.Model()
     twin.name = f"{robot.name}-twin"
     base = twin.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "root_joint")
     twin.addJointFrame(base, -1)
-    placements: dict[tuple[str, str], tuple[int, np.ndarray]] = {}
+    bodies: dict[tuple[str, str] | None, tuple[int, np.ndarray]] = {None: (base, root)}   # joint id, world origin
     names, legs = [], {}
     for side in SIDES:
-        geo = leg_geometry(robot, side)
+        source = {role: (joint, sign) for joint, role, sign in leg_joints[side]}
         hip = hips[side] - root
-        sole_z = float(data.oMf[robot.legs[side].frame_id].translation[2])
-        knee_z = float(data.oMi[model.getJointId(robot.legs[side].joints[[*legs_roles[side]].index("knee")])]
-                       .translation[2])
-        heights = {"hip": hip[2], "knee": knee_z, "ankle": float(geo.ankle[2])}
+        heights = {"hip": hip[2], "ankle": float(leg_geometry(robot, side).ankle[2]),
+                   "knee": float(data.oMi[model.getJointId(source["knee"][0])].translation[2])}
         parent, at = base, np.zeros(3)
-        joints = []
-        for role in _role_order(legs_roles[side]):
+        for role in _role_order(list(source)):
             point = np.r_[hip[:2], heights[role.split("_")[0]]]
-            kind = role.split("_")[-1] if role != "knee" else "pitch"
-            name = f"{side}_{role}"
-            parent = twin.addJoint(parent, ROLE_AXES[kind][0](), pin.SE3(np.eye(3), point - at), name)
+            kind = "pitch" if role == "knee" else role.split("_")[-1]
+            parent = twin.addJoint(parent, ROLE_AXES[kind][0](), pin.SE3(np.eye(3), point - at), f"{side}_{role}")
             twin.addJointFrame(parent, -1)
-            placements[(side, role)] = (parent, point)
+            bodies[(side, role)] = (parent, root + point)
+            _copy_limits(model, model.getJointId(source[role][0]), twin, parent, source[role][1])
             at = point
-            joints.append(name)
+            names.append(f"{side}_{role}")
+        sole_z = float(data.oMf[robot.legs[side].frame_id].translation[2])
         sole = twin.addFrame(pin.Frame(f"{side}_sole", parent, pin.SE3(np.eye(3), np.r_[hip[:2], sole_z] - at),
                                        pin.FrameType.OP_FRAME))
-        names += joints
-        legs[side] = Leg(side=side, joints=tuple(joints), sole_frame=f"{side}_sole", columns=(), frame_id=int(sole))
-    for jid, owner in _owner(robot, by_id).items():
-        inertia = _world_inertia(model, data, jid)
-        tid, origin = (base, root) if owner is None else placements[owner]
-        local = pin.SE3(np.eye(3), -(origin if owner is not None else np.zeros(3)))
-        shift = pin.SE3(np.eye(3), -root) if owner is None else local * pin.SE3(np.eye(3), -root)
-        twin.appendBodyToJoint(tid, shift.act(inertia), pin.SE3.Identity())
-    for name in names:
-        jid = twin.getJointId(name)
-        src = model.getJointId(next(j for s in SIDES for j, r in zip(robot.legs[s].joints, legs_roles[s])
-                                    if f"{s}_{r}" == name))
-        iq, sq = twin.joints[jid].idx_q, model.joints[src].idx_q
-        lo, hi = model.lowerPositionLimit[sq], model.upperPositionLimit[sq]
-        sign = 1.0 if _axis_sign(model, data, src) > 0 else -1.0
-        twin.lowerPositionLimit[iq], twin.upperPositionLimit[iq] = sorted((sign * lo, sign * hi))
-        twin.velocityLimit[twin.joints[jid].idx_v] = model.velocityLimit[model.joints[src].idx_v]
-        twin.effortLimit[twin.joints[jid].idx_v] = model.effortLimit[model.joints[src].idx_v]
+        legs[side] = Leg(side=side, joints=tuple(n for n in names if n.startswith(side)), sole_frame=f"{side}_sole",
+                         columns=(), frame_id=int(sole))
+    for jid, owner in _owner(robot, by_id).items():      # every body, at its zero-pose place in the world
+        tid, origin = bodies[owner]
+        twin.appendBodyToJoint(tid, pin.SE3(np.eye(3), -origin).act(_world_inertia(model, data, jid)),
+                               pin.SE3.Identity())
     legs = {side: dataclasses.replace(leg, columns=tuple(names.index(j) for j in leg.joints)) for side, leg in
             legs.items()}
     return twin, legs, -root
 
 
-def _axis_sign(model: pin.Model, data: pin.Data, jid: int) -> float:
-    jd = model.joints[jid].createData()
-    model.joints[jid].calc(jd, np.zeros(1))
-    axis = data.oMi[jid].rotation @ np.asarray(jd.S, dtype=float).reshape(6)[3:]
-    return float(axis[int(np.argmax(np.abs(axis)))])
+def _copy_limits(model: pin.Model, src: int, twin: pin.Model, jid: int, sign: int) -> None:
+    """The robot joint ``src``'s angle, speed and effort limits on twin joint ``jid`` (angles mirrored for sign −1)."""
+    sq, iq = model.joints[src].idx_q, twin.joints[jid].idx_q
+    lo, hi = model.lowerPositionLimit[sq], model.upperPositionLimit[sq]
+    twin.lowerPositionLimit[iq], twin.upperPositionLimit[iq] = sorted((sign * lo, sign * hi))
+    twin.velocityLimit[twin.joints[jid].idx_v] = model.velocityLimit[model.joints[src].idx_v]
+    twin.effortLimit[twin.joints[jid].idx_v] = model.effortLimit[model.joints[src].idx_v]
 
 
 _TWINS: dict[int, tuple[pin.Model, Robot, np.ndarray]] = {}
