@@ -178,12 +178,13 @@ def _cmd_planners(args: argparse.Namespace) -> int:
         return EXIT_OK
     for p in specs:
         print(f"{p.name}: {p.summary}")
-        for param in p.params_for(robot):
-            if param.is_choice:
-                rng = "{" + ", ".join(param.choices or ()) + "}"
+        for param in p.to_json_for(robot)["params"]:
+            if "choices" in param:
+                rng = "{" + ", ".join(param["choices"]) + "}"
             else:
-                rng = f"[{param.min:g}, {param.max:g}] step {param.step:g}"
-            print(f"    {param.name:22} default {param.default!s:>8} {param.unit:8} {rng}")
+                rng = f"[{param['min']:g}, {param['max']:g}] step {param['step']:g}"
+            default = f"{param['default']:g}" if isinstance(param["default"], float) else str(param["default"])
+            print(f"    {param['name']:22} default {default:>8} {param['unit']:8} {rng}")
     return EXIT_OK
 
 

@@ -70,8 +70,12 @@ def _report(inferred, target: Path, height: float) -> str:
         lines.append(f"  {side} leg: " + ", ".join(f"{j} ({r})" for j, r in zip(leg.joints, leg.roles)))
     lines.append(f"  sole {1000 * inferred.sole_length:.1f} x {1000 * inferred.sole_width:.1f} mm; standing COG "
                  f"height {1000 * height:.1f} mm (derived); mass {inferred.mass:.3f} kg")
-    if inferred.held:
-        lines.append(f"  held at zero: {', '.join(inferred.held)}")
+    at_zero = [n for n in inferred.held if n not in inferred.hold]
+    if at_zero:
+        lines.append(f"  held at zero: {', '.join(at_zero)}")
+    if inferred.hold:
+        held = ", ".join(f"{n} {v:g}°" for n, v in inferred.hold.items())
+        lines.append(f"  held inside their limits ([hold]): {held}")
     lines.append(f"  next: gait-designer plan --robot {target.parent} --planner sway")
     return "\n".join(lines)
 

@@ -25,12 +25,10 @@ UPLOAD_AIM_S = 3.0
 
 
 def _example_robot_data() -> list[Path]:
-    import sysconfig
+    from gait_designer.testing.public_robots import PUBLIC_BIPEDS, example_robot_data
 
-    share = Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix" / "share" / "example-robot-data" / "robots"
-    names = ("talos_data/robots/talos_full_v2.urdf", "talos_data/robots/talos_reduced.urdf",
-             "romeo_description/urdf/romeo_small.urdf",
-             "g1_description/urdf/g1_29dof_rev_1_0.urdf")
+    share = example_robot_data()
+    names = ("talos_data/robots/talos_full_v2.urdf", *PUBLIC_BIPEDS.values())
     return [share / n for n in names if (share / n).is_file()]
 
 

@@ -19,7 +19,8 @@ joints' roles and the feet) this module reads
 
 ``[stand] com_height`` is left out: the loader derives it
 (``robots.stand``).  Joints outside the legs are held at zero by the
-planners.  Whatever cannot be decided raises
+planners, or ``HOLD_CLEARANCE_DEG`` inside a URDF limit that zero lies on
+(written to ``[hold]``).  Whatever cannot be decided raises
 :class:`~gait_designer.robots.errors.RobotError` naming the joint or link
 and the robot.toml key to write.
 """
@@ -43,6 +44,7 @@ __all__ = ["InferredLeg", "InferredRobot", "folder_urdf", "infer_robot"]
 SOLE_FACE_TOLERANCE = 1e-3    # [m] points this close to a foot's lowest point make its sole face
 SOLE_FRAME_TOLERANCE = 2e-3   # [m] an existing frame this close to the sole centre, and level, is the sole frame
 MIN_SOLE_SIZE = 0.01          # [m] a sole face narrower than this is no sole (a point or an edge)
+HOLD_CLEARANCE_DEG = 5.0      # [deg] a joint outside the legs is held at least this far inside its URDF limits
 
 
 @dataclass(frozen=True)
@@ -79,6 +81,7 @@ class InferredRobot:
     held: tuple[str, ...]
     locked: tuple[str, ...]
     servos: dict[str, dict[str, float | int | str]] = field(default_factory=dict)
+    hold: dict[str, float] = field(default_factory=dict)
 
 
 def _sole_face(zp: ZeroPose, chain: LegChain) -> tuple[np.ndarray, tuple[float, float]]:
@@ -173,6 +176,24 @@ def folder_urdf(folder: Path, *, hint: str = "name the file") -> Path:
     return found[0].resolve()
 
 
+def _hold_inside_limits(model: pin.Model, held: tuple[str, ...]) -> dict[str, float]:
+    """A ``[hold]`` angle [deg] for each held joint whose zero is within ``HOLD_CLEARANCE_DEG`` of a URDF limit.
+
+    A servo holding a joint at its limit is commanded past it as soon as a load bends it (the compliance
+    feed-forward adds τ/K); such a joint is held ``HOLD_CLEARANCE_DEG`` (at most a quarter of its range) inside.
+    """
+    out = {}
+    for name in held:
+        j = model.joints[model.getJointId(name)]
+        lo, hi = float(model.lowerPositionLimit[j.idx_q]), float(model.upperPositionLimit[j.idx_q])
+        if not (np.isfinite(lo) and np.isfinite(hi)) or hi <= lo or hi - lo > 2 * np.pi + 1e-6:
+            continue
+        clear = min(np.radians(HOLD_CLEARANCE_DEG), 0.25 * (hi - lo))
+        if min(0.0 - lo, hi - 0.0) < clear:
+            out[name] = round(float(np.degrees(np.clip(0.0, lo + clear, hi - clear))), 3)
+    return out
+
+
 def infer_robot(urdf_path: Path, *, servo_type: str | None = None) -> InferredRobot:
     """The :class:`InferredRobot` of a URDF file (module docstring)."""
     urdf_path = Path(urdf_path).resolve()
@@ -183,10 +204,11 @@ def infer_robot(urdf_path: Path, *, servo_type: str | None = None) -> InferredRo
     in_legs = {j for leg in legs.values() for j in leg.joints}
     hips = [zp.data.oMi[chains[s].joint_ids[0]].translation[2] for s in SIDES]
     soles = [legs[s].sole_centre[2] for s in SIDES]
+    held = tuple(n for n in model.names[2:] if n not in in_legs)
     return InferredRobot(
         name=_name(model, urdf_path), urdf_path=urdf_path, legs=legs,
         sole_length=min(leg.sole_size[0] for leg in legs.values()),
         sole_width=min(leg.sole_size[1] for leg in legs.values()),
         mass=float(sum(i.mass for i in model.inertias)), leg_length=float(np.mean(np.subtract(hips, soles))),
-        dof=model.nv - 6, held=tuple(n for n in model.names[2:] if n not in in_legs), locked=locked,
-        servos=_servo_map(model, legs, servo_type))
+        dof=model.nv - 6, held=held, locked=locked, servos=_servo_map(model, legs, servo_type),
+        hold=_hold_inside_limits(model, held))

@@ -8,6 +8,7 @@ The command line (``--set``), presets and the GUI sliders all read the same
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -153,7 +154,22 @@ def _robot_default(p: Param, robot: Robot | None, value: Any, planner: str) -> f
 SIZE_BAND = (0.15, 0.30)   # [m] leg lengths (hip centre to sole) the defaults and ranges are chosen for
 
 
-_SIZE_FACTORS: dict[int, tuple[object, float]] = {}   # model id → (model, factor): leg_length costs ~2 ms
+def per_robot_model(fn: Callable[[Robot], Any]) -> Callable[[Robot], Any]:
+    """Memoise ``fn(robot)`` per robot model: keyed by the model's identity, the model kept with its value
+    (a reloaded robot is a new model).  ``wrapper.cache_clear()`` empties the store."""
+    store: dict[int, tuple[object, Any]] = {}
+
+    @functools.wraps(fn)
+    def wrapper(robot: Robot) -> Any:
+        entry = store.get(id(robot.model))
+        if entry is None or entry[0] is not robot.model:
+            if len(store) > 256:
+                store.clear()
+            entry = store[id(robot.model)] = (robot.model, fn(robot))
+        return entry[1]
+
+    wrapper.cache_clear = store.clear  # type: ignore[attr-defined]
+    return wrapper
 
 
 def size_factor(robot: Robot | None) -> float:
@@ -162,18 +178,13 @@ def size_factor(robot: Robot | None) -> float:
     Length parameters scale by k, periods by √k — the time constant √(h/g)
     of the robot's pendulum scales with the square root of its size — angular
     rates by 1/√k and angular accelerations by 1/k (dynamic similarity: the
-    same angles at the same fraction of the step).  Cached per robot model.
+    same angles at the same fraction of the step).  Cached per robot model
+    (``leg_length`` costs ~2 ms).
     """
-    if robot is None:
-        return 1.0
-    entry = _SIZE_FACTORS.get(id(robot.model))
-    if entry is None or entry[0] is not robot.model:
-        if len(_SIZE_FACTORS) > 256:
-            _SIZE_FACTORS.clear()
-        entry = _SIZE_FACTORS[id(robot.model)] = (robot.model, _size_factor(robot))
-    return entry[1]
+    return 1.0 if robot is None else _size_factor(robot)
 
 
+@per_robot_model
 def _size_factor(robot: Robot) -> float:
     from gait_designer.robots.errors import RobotError
     from gait_designer.robots.geometry import leg_length

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING, Any
 
 from gait_designer.planners.common.context import PlanContext
 from gait_designer.planners.common.gait import Motion
-from gait_designer.planners.common.params import Param, params_for
+from gait_designer.planners.common.params import Param, params_for, resolve
 from gait_designer.planners.errors import PlannerError
 
 if TYPE_CHECKING:
@@ -38,13 +38,14 @@ class Planner:
         return params_for(self.params, robot)
 
     def to_json_for(self, robot: Robot | None) -> dict[str, Any]:
-        """The ``planners --json`` entry with the defaults and ranges for ``robot``."""
+        """The ``planners --json`` entry with the defaults and ranges for ``robot``: each default is the value
+        a plan with nothing set takes (the robot.toml's ``[defaults]``, else the one derived from the robot)."""
         entries = []
-        for p in self.params_for(robot):
+        for declared, p in zip(self.params, self.params_for(robot), strict=True):
             entry = p.to_json()
-            if robot is not None and p.robot_default is not None:
+            if robot is not None:
                 try:
-                    entry["default"] = p.default_for(robot)
+                    entry["default"] = resolve((declared,), robot=robot, planner=self.name)[p.name]
                 except PlannerError:
                     pass
             entries.append(entry)

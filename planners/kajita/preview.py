@@ -47,7 +47,7 @@ from gait_designer.planners.kajita.cart_table_preview import (
     simulate,
 )
 from gait_designer.planners.kurazume.convergent import base_rotations, shortfall_warnings
-from gait_designer.planners.kurazume.sway import SWAY_WIDTH, reference_excursion
+from gait_designer.planners.kurazume.sway import STEP_PERIOD, SWAY_WIDTH, reference_excursion
 from gait_designer.planners.kurazume.sway_compensation import sway_compensation
 from gait_designer.robots import Robot
 from gait_designer.robots.ik import com_ik
@@ -61,7 +61,7 @@ MAX_PASSES = 10        # [count] largest number of passes of the second stage
 PARAMS: tuple[Param, ...] = (
     shared("n_steps"),
     shared("step_length"),
-    shared("step_period"),
+    STEP_PERIOD,
     SWAY_WIDTH,
     shared("com_height"),
     shared("double_support_ratio"),

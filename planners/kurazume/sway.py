@@ -8,9 +8,12 @@
    (:mod:`planners.kurazume.convergent`, Eqs. 7–16) rectifies the COG until the
    multi-body ZMP follows the reference.
 
-The default sway width is the one that keeps the steady-walking ZMP nearest
-the sole centres for the robot's tread and standing COG height at the
-default step period (:func:`planners.kurazume.sway_compensation.natural_sway_width`).
+The default step period is the size-scaled one, or the shortest slower one at
+which the default walk's reference ZMP stays inside the soles (a tall robot with
+narrow soles: :func:`planners.kurazume.sway_compensation.sole_keeping_period`);
+the default sway width is the one that keeps the steady-walking ZMP nearest
+the sole centres for the robot's tread and standing COG height at that
+period (:func:`planners.kurazume.sway_compensation.natural_sway_width`).
 """
 from __future__ import annotations
 
@@ -22,7 +25,7 @@ import numpy as np
 from gait_designer.planners.common.context import PlanContext
 from gait_designer.planners.common.footsteps import Footsteps, footsteps_from_params
 from gait_designer.planners.common.gait import Motion
-from gait_designer.planners.common.params import SHARED, Param, scaled, shared, size_factor
+from gait_designer.planners.common.params import SHARED, Param, per_robot_model, scaled, shared, size_factor
 from gait_designer.planners.common.planner import Planner
 from gait_designer.planners.common.support_polygon import support_margin
 from gait_designer.planners.kurazume.convergent import (
@@ -32,20 +35,52 @@ from gait_designer.planners.kurazume.convergent import (
     converge,
     solve_motion,
 )
-from gait_designer.planners.kurazume.sway_compensation import SwayTrajectory, natural_sway_width, sway_compensation
+from gait_designer.planners.kurazume.sway_compensation import (
+    SwayTrajectory,
+    natural_sway_width,
+    sole_keeping_period,
+    sway_compensation,
+)
 from gait_designer.robots import Robot
 from gait_designer.robots.stand import stand_com_height
 
 REFERENCE_TOLERANCE = 1e-4   # [m] a reference ZMP farther than this outside the support polygon is reported
 
 
+DEFAULT_MARGIN = 0.004   # [m] a default plan's reference ZMP stays this far inside the soles (3 mm + the legs')
+PERIOD_SEARCH_SPAN = 2.5  # [ratio] the default step period is searched up to this times the size-scaled one
+
+
+@per_robot_model
+def _default_step_period(robot: Robot) -> float:
+    """The shortest step period [s], from the size-scaled default up, whose default walk keeps the ZMP in the soles.
+
+    The size-scaled default (:func:`~planners.common.params.scaled`) suits the
+    shipped robots; a tall robot with narrow soles needs a slower step for its
+    start and stop (:func:`~planners.kurazume.sway_compensation.sole_keeping_period`).
+    Searched on every other slider step; the scaled default when none fits.
+    """
+    k = size_factor(robot)
+    period = scaled(SHARED["step_period"], k)
+    stride = 2 * float(period.step)
+    candidates = float(period.default) + stride * np.arange(int(period.default * (PERIOD_SEARCH_SPAN - 1) / stride) + 1)
+    found = sole_keeping_period(
+        candidates[candidates <= float(period.max)], com_height=stand_com_height(robot),
+        step_length=float(scaled(SHARED["step_length"], k).default),
+        double_support_ratio=float(SHARED["double_support_ratio"].default), tread=robot.tread,
+        sole=(robot.sole_length, robot.sole_width), n_steps=int(SHARED["n_steps"].default), margin=DEFAULT_MARGIN)
+    return float(period.default) if found is None else found
+
+
 def _default_sway_width(robot: Robot) -> float:
-    """The natural sway width for the robot's tread and standing COG height at the default step period [m]."""
-    period = scaled(SHARED["step_period"], size_factor(robot)).default
-    return natural_sway_width(com_height=stand_com_height(robot), step_period=float(period),
+    """The natural sway width for the robot's tread and standing COG height at its default step period [m]."""
+    return natural_sway_width(com_height=stand_com_height(robot), step_period=_default_step_period(robot),
                               double_support_ratio=float(SHARED["double_support_ratio"].default), tread=robot.tread)
 
 
+STEP_PERIOD = shared("step_period", robot_default=_default_step_period,
+                     help="duration of one step (half a walking cycle); default: the shortest (from the size-scaled "
+                          "one up) at which the default walk keeps the reference ZMP inside the soles")
 SWAY_WIDTH = shared("sway_width", robot_default=_default_sway_width,
                     help="peak-to-peak lateral sway of the centre of gravity (Kurazume Sec. II); default: the width "
                          "that keeps the ZMP nearest the sole centres at the default step period")
@@ -61,7 +96,7 @@ CONVERGENCE_PARAMS: tuple[Param, ...] = (
 )
 
 WALK_PARAMS: tuple[Param, ...] = (
-    shared("n_steps"), shared("step_length"), shared("step_period"), SWAY_WIDTH, shared("com_height"),
+    shared("n_steps"), shared("step_length"), STEP_PERIOD, SWAY_WIDTH, shared("com_height"),
     shared("double_support_ratio"), shared("swing_height"), shared("turn"), shared("dt"),
 )
 

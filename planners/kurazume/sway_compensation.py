@@ -82,6 +82,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gait_designer.planners.common.footsteps import Footsteps, plan_footsteps
+from gait_designer.planners.common.support_polygon import support_margin
 from gait_designer.planners.kurazume.segment_conditions import GAUSS_X
 from gait_designer.planners.kurazume.sway_blocks import (
     START_WINDOWS,
@@ -184,3 +185,27 @@ def natural_sway_width(*, com_height: float, step_period: float, double_support_
     d1 = (offsets(tread) - d0) / tread
     W = -float(d0 @ d1) / float(d1 @ d1)
     return float(np.clip(W, 0.0, tread))
+
+
+def sole_keeping_period(periods: np.ndarray, *, com_height: float, step_length: float, double_support_ratio: float,
+                        tread: float, sole: tuple[float, float], n_steps: int, margin: float,
+                        dt: float = 0.01) -> float | None:
+    """The first of ``periods`` [s] whose walk keeps the reference ZMP ``margin`` [m] inside the soles.
+
+    Each candidate walk (``n_steps`` of ``step_length`` [m], the robot's ``tread``
+    and ``sole`` (length, width) [m], COG at ``com_height`` [m]) is swayed by its
+    :func:`natural_sway_width`; the first whose sway compensation trajectory
+    keeps the ZMP inside the support polygon with ``margin`` to spare is returned,
+    ``None`` if none does.  Short periods ask a tall robot with narrow soles for
+    more lateral ZMP travel at the start and the stop than its soles give
+    (Eqs. 1–6 fix the normal COG motion to each ZMP line).
+    """
+    for period in np.asarray(periods, float):
+        width = natural_sway_width(com_height=com_height, step_period=float(period),
+                                   double_support_ratio=double_support_ratio, tread=tread)
+        fs = plan_footsteps(n_steps=n_steps, step_length=step_length, step_period=float(period),
+                            double_support_ratio=double_support_ratio, tread=tread, dt=dt)
+        tr = sway_compensation(fs, com_height=com_height, sway_width=width, sole=sole)
+        if tr.zmp_in_soles and support_margin(tr.zmp, fs.feet, fs.support, *sole).min() >= margin:
+            return float(period)
+    return None

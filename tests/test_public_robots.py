@@ -1,0 +1,143 @@
+"""Robots nobody here wrote: public URDFs from the PyPI package example-robot-data (a test extra).
+
+Each goes through ``gait-designer robot init`` (with ``--servo dynamixel-x``, as a user naming a servo
+type would) → every planner at its defaults → the ZMP inside the support polygon with 3 mm to spare,
+the reported ZMP equal to pinocchio's centroidal-dynamics ZMP, a finite joint table, a servo table written.
+
+The robots are full-size humanoids (TALOS 90 kg with arms and grippers, Romeo with mesh feet), far from
+the ESYS robots Furuta et al. designed strategies I–IV for; ``KNOWN`` lists the plans that do not yet keep
+the ZMP inside at their defaults (strict: a fix shows up as an unexpected pass).
+"""
+from __future__ import annotations
+
+import csv
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from gait_designer.app.cli import main
+from gait_designer.planners import InfeasiblePlanError, available_planners, plan
+from gait_designer.robots import load_robot
+from gait_designer.robots.rotations import base_to_pinocchio
+from gait_designer.testing.public_robots import public_biped
+
+ROBOTS = ("talos", "romeo")
+#: (robot, planner) → what goes wrong at the defaults: the Furuta planners' final states, pendulum lengths
+#: and double supports are the ESYS robots' (0.2 m COG, light legs); on a tall robot their ZMP leaves the soles
+KNOWN = {
+    ("talos", "vip"): "ZMP 22 mm outside at the last steps",
+    ("talos", "final-states"): "lateral final states infeasible (lean beyond the sole)",
+    ("talos", "double-support"): "ZMP 94 mm ahead at each lift-off",
+    ("talos", "multiphase"): "sole phase infeasible at the first step",
+    ("romeo", "vip"): "ZMP far outside (IK branch switch of the hip yaw)",
+    ("romeo", "final-states"): "lateral final states infeasible (lean beyond the sole)",
+    ("romeo", "double-support"): "ZMP 65 mm outside at each lift-off",
+    ("romeo", "multiphase"): "sole phase infeasible at the first step",
+}
+INFEASIBLE = {k for k, why in KNOWN.items() if "infeasible" in why}
+#: a joint table that jumps has no ZMP at the jump: the two finite-difference readings disagree there
+JUMPS = {("romeo", "vip")}
+MARGIN = 0.003       # [m] the ZMP stays this far inside the support polygon
+ZMP_AGREEMENT = 1e-3  # [m] reported ZMP against pinocchio's centroidal ZMP
+
+
+def _cases(skip: set) -> list:
+    return [pytest.param(r, p, marks=pytest.mark.xfail(strict=True, reason=KNOWN[(r, p)]) if (r, p) in skip else ())
+            for r in ROBOTS for p in available_planners()]
+
+
+@pytest.fixture(scope="module")
+def folders(tmp_path_factory) -> dict[str, Path]:
+    base = tmp_path_factory.mktemp("public")
+    out = {}
+    for name in ROBOTS:
+        out[name] = base / name
+        assert main(["robot", "init", str(public_biped(name)), "--out", str(out[name]), "--servo", "dynamixel-x"]) == 0
+    return out
+
+
+@pytest.fixture(scope="module")
+def plans(folders):
+    cache: dict = {}
+
+    def get(name: str, planner: str):
+        if (name, planner) not in cache:
+            robot = load_robot(folders[name])
+            try:
+                cache[name, planner] = (robot, plan(robot, planner))
+            except InfeasiblePlanError as exc:
+                cache[name, planner] = (robot, exc)
+        robot, result = cache[name, planner]
+        if isinstance(result, Exception):
+            raise result
+        return robot, result
+    return get
+
+
+def _urdf_mass(path: Path) -> float:
+    return sum(float(m.get("value")) for m in ET.parse(path).getroot().iter("mass"))
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_init_finds_both_legs_the_soles_and_the_mass(folders, name):
+    robot = load_robot(folders[name])
+    assert robot.mass == pytest.approx(_urdf_mass(public_biped(name)), rel=1e-9)
+    for side, leg in robot.legs.items():
+        assert len(leg.joints) == 6, side
+    assert 0.05 < robot.sole_width < robot.sole_length < 0.3
+    assert 0.5 < robot.tread / robot.sole_width < 4
+    # the stand pose: both soles flat on the floor, the COG above the middle of the feet
+    robot_plan = plan(robot, "sway", {"n_steps": 1, "iterations": 0})
+    np.testing.assert_allclose(robot_plan.com[0, 1], 0.0, atol=0.01)
+
+
+@pytest.mark.parametrize(("name", "planner"), _cases(set(KNOWN)))
+def test_every_planner_at_its_defaults_keeps_the_zmp_inside_the_soles(plans, name, planner):
+    _, p = plans(name, planner)
+    assert p.metrics["zmp_margin_min_m"] >= MARGIN, (p.metrics["zmp_margin_min_m"], p.warnings[:3])
+
+
+def centroidal_zmp(robot, base: np.ndarray, q: np.ndarray, dt: float) -> np.ndarray:
+    """The ZMP (N,2) [m] from pinocchio's rate of centroidal momentum (ground wrench = ḣ_G − weight).
+
+    v and a at frame t are the central differences of the configuration in the tangent space at q_t
+    (``pin.difference``); the first and last frames are NaN.
+    """
+    model = robot.model
+    data = model.createData()
+    qp = base_to_pinocchio(base, q)
+    weight = np.array([0.0, 0.0, -robot.mass * model.gravity.linear[2]])
+    out = np.full((len(qp), 2), np.nan)
+    for t in range(1, len(qp) - 1):
+        ahead, back = pin.difference(model, qp[t], qp[t + 1]), pin.difference(model, qp[t], qp[t - 1])
+        v, a = (ahead - back) / (2 * dt), (ahead + back) / dt**2
+        pin.computeCentroidalMomentumTimeVariation(model, data, qp[t], v, a)
+        force = data.dhg.linear + weight
+        moment = np.cross(data.com[0], force) + data.dhg.angular
+        out[t] = (-moment[1] / force[2], moment[0] / force[2])
+    return out
+
+
+@pytest.mark.parametrize(("name", "planner"), _cases(INFEASIBLE | JUMPS))
+def test_the_reported_zmp_is_pinocchios_centroidal_zmp(plans, name, planner):
+    robot, p = plans(name, planner)
+    assert np.isfinite(p.q).all()
+    ref = centroidal_zmp(robot, p.base, p.q, p.dt)
+    assert np.abs(p.zmp - ref)[1:-1].max() < ZMP_AGREEMENT
+
+
+@pytest.mark.parametrize(("name", "planner"), _cases(INFEASIBLE))
+def test_a_servo_table_is_written(folders, tmp_path, name, planner):
+    """``export --format servo-csv``: one row per frame, every value a finite number.  The URDFs' own
+    velocity limits (Romeo's hip yaw: 0.32 rad/s) are below what some plans ask for in a few frames, so the
+    table is written with --allow-violations; the violations are the servo check's findings."""
+    out = tmp_path / "walk.servo.csv"
+    assert main(["export", "--robot", str(folders[name]), "--planner", planner, "--format", "servo-csv",
+                 "--out", str(out), "--allow-violations"]) == 0
+    rows = [r for r in csv.reader(line for line in out.read_text().splitlines() if not line.startswith("#"))]
+    header, body = rows[0], rows[1:]
+    assert len(body) > 50 and all(len(r) == len(header) for r in body)
+    assert np.isfinite(np.array(body, dtype=float)).all()
