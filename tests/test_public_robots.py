@@ -28,9 +28,9 @@ ROBOTS = ("talos", "romeo")
 #: (robot, planner) → what goes wrong at the defaults: the Furuta planners' final states, pendulum lengths
 #: and double supports are the ESYS robots' (0.2 m COG, light legs); on a tall robot their ZMP leaves the soles
 KNOWN = {
-    ("talos", "vip"): "ZMP 22 mm outside at the last steps",
+    ("talos", "vip"): "ZMP 19 mm outside at the last steps",
     ("talos", "final-states"): "lateral final states infeasible (lean beyond the sole)",
-    ("talos", "double-support"): "ZMP 94 mm ahead at each lift-off",
+    ("talos", "double-support"): "ZMP 96 mm ahead at each lift-off",
     ("talos", "multiphase"): "sole phase infeasible at the first step",
     ("romeo", "vip"): "ZMP far outside (IK branch switch of the hip yaw)",
     ("romeo", "final-states"): "lateral final states infeasible (lean beyond the sole)",
@@ -75,6 +75,22 @@ def plans(folders):
             raise result
         return robot, result
     return get
+
+
+def test_joints_outside_the_legs_are_held_inside_their_limits(folders):
+    """TALOS's arms and grippers have their zero on a limit: robot init holds every joint outside the legs
+    5° (at most a quarter of its range) inside its URDF limits, so the compliance feed-forward of an export
+    does not command it past them."""
+    robot = load_robot(folders["talos"])
+    assert robot.hold, "no [hold] written"
+    legs = {j for leg in robot.legs.values() for j in leg.joints}
+    for col, name in enumerate(robot.joint_names):
+        if name in legs:
+            continue
+        j = robot.model.joints[robot.model.getJointId(name)]
+        lo, hi = robot.model.lowerPositionLimit[j.idx_q], robot.model.upperPositionLimit[j.idx_q]
+        clear = min(np.radians(5.0), 0.25 * (hi - lo)) - 1e-9
+        assert lo + clear <= robot.hold_q[col] <= hi - clear, name
 
 
 def _urdf_mass(path: Path) -> float:
