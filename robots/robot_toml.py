@@ -67,14 +67,13 @@ def robot_toml_text(robot: InferredRobot, *, urdf: str, stand_com_height: float 
               f"# at 0.93 of the stretched leg{stand}.  Uncomment to set it yourself:",
               "# [stand]", "# com_height = 0.2", ""]
     if robot.held:
-        at_zero = [n for n in robot.held if n not in robot.hold]
         lines += [f"# Held by the planners (outside the legs), at zero unless [hold] says: {', '.join(robot.held)}"]
         if robot.hold:
             lines += ["# Zero lies at (or near) a URDF limit of these, so they are held inside it [deg]:", "[hold]",
                       *(f"{n} = {_num(v)}" for n, v in robot.hold.items()), ""]
-        elif at_zero:
+        else:
             lines += ["# To hold some of them elsewhere (arms out, say), uncomment and give degrees:",
-                      "# [hold]", f"# {at_zero[0]} = 0.0", ""]
+                      "# [hold]", f"# {robot.held[0]} = 0.0", ""]
     if robot.locked:
         lines += [f"# Locked at zero when loading (not 1-DOF joints): {', '.join(robot.locked)}", ""]
     lines += _servo_lines(robot)

@@ -8,12 +8,12 @@ The command line (``--set``), presets and the GUI sliders all read the same
 from __future__ import annotations
 
 import dataclasses
-import functools
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
+from gait_designer.planners.common.robot_cache import per_robot_model
 from gait_designer.planners.errors import ParamError
 
 if TYPE_CHECKING:
@@ -152,24 +152,6 @@ def _robot_default(p: Param, robot: Robot | None, value: Any, planner: str) -> f
 
 
 SIZE_BAND = (0.15, 0.30)   # [m] leg lengths (hip centre to sole) the defaults and ranges are chosen for
-
-
-def per_robot_model(fn: Callable[[Robot], Any]) -> Callable[[Robot], Any]:
-    """Memoise ``fn(robot)`` per robot model: keyed by the model's identity, the model kept with its value
-    (a reloaded robot is a new model).  ``wrapper.cache_clear()`` empties the store."""
-    store: dict[int, tuple[object, Any]] = {}
-
-    @functools.wraps(fn)
-    def wrapper(robot: Robot) -> Any:
-        entry = store.get(id(robot.model))
-        if entry is None or entry[0] is not robot.model:
-            if len(store) > 256:
-                store.clear()
-            entry = store[id(robot.model)] = (robot.model, fn(robot))
-        return entry[1]
-
-    wrapper.cache_clear = store.clear  # type: ignore[attr-defined]
-    return wrapper
 
 
 def size_factor(robot: Robot | None) -> float:

@@ -39,6 +39,7 @@ import numpy as np
 import pinocchio as pin
 
 from gait_designer.planners.common.gait import Motion
+from gait_designer.planners.common.robot_cache import per_robot_model
 from gait_designer.planners.errors import InfeasiblePlanError
 from gait_designer.planners.furuta.leg_geometry import SIDES, leg_layout
 from gait_designer.robots.ik import leg_geometry, leg_ik
@@ -153,23 +154,16 @@ def _copy_limits(model: pin.Model, src: int, twin: pin.Model, jid: int, sign: in
     twin.effortLimit[twin.joints[jid].idx_v] = model.effortLimit[model.joints[src].idx_v]
 
 
-_TWINS: dict[int, tuple[pin.Model, Robot, np.ndarray]] = {}
-
-
+@per_robot_model(maxsize=16)
 def twin_of(robot: Robot) -> tuple[Robot, np.ndarray]:
     """The conventional twin of ``robot`` and the robot's root origin in the twin's root frame [m] (cached)."""
     from gait_designer.robots.stand import stand_com_height
 
-    entry = _TWINS.get(id(robot.model))
-    if entry is None or entry[0] is not robot.model:
-        model, legs, offset = _build(robot)
-        twin = dataclasses.replace(robot, model=model, joint_names=tuple(model.names[2:]), legs=legs,
-                                   stand_com_height=stand_com_height(robot), servos={}, servo_stiffness={},
-                                   locked_joints=(), hold={})
-        if len(_TWINS) > 16:
-            _TWINS.clear()
-        entry = _TWINS[id(robot.model)] = (robot.model, twin, offset)
-    return entry[1], entry[2]
+    model, legs, offset = _build(robot)
+    twin = dataclasses.replace(robot, model=model, joint_names=tuple(model.names[2:]), legs=legs,
+                               stand_com_height=stand_com_height(robot), servos={}, servo_stiffness={},
+                               locked_joints=(), hold={})
+    return twin, offset
 
 
 def retarget(motion: Motion, twin: Robot, robot: Robot, offset: np.ndarray) -> Motion:

@@ -25,8 +25,9 @@ import numpy as np
 from gait_designer.planners.common.context import PlanContext
 from gait_designer.planners.common.footsteps import Footsteps, footsteps_from_params
 from gait_designer.planners.common.gait import Motion
-from gait_designer.planners.common.params import SHARED, Param, per_robot_model, scaled, shared, size_factor
+from gait_designer.planners.common.params import SHARED, Param, scaled, shared, size_factor
 from gait_designer.planners.common.planner import Planner
+from gait_designer.planners.common.robot_cache import per_robot_model
 from gait_designer.planners.common.support_polygon import support_margin
 from gait_designer.planners.kurazume.convergent import (
     ConvergenceResult,
@@ -72,6 +73,7 @@ def _default_step_period(robot: Robot) -> float:
     return float(period.default) if found is None else found
 
 
+@per_robot_model
 def _default_sway_width(robot: Robot) -> float:
     """The natural sway width for the robot's tread and standing COG height at its default step period [m]."""
     return natural_sway_width(com_height=stand_com_height(robot), step_period=_default_step_period(robot),
