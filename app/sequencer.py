@@ -85,10 +85,6 @@ class PlanSequencer:
 
     def wait_idle(self, timeout: float = 30.0) -> None:
         """Block until the newest request has finished; raises TimeoutError after ``timeout`` seconds."""
-        deadline = time.monotonic() + timeout
         with self._cond:
-            while self._done < self.seq:
-                remaining = deadline - time.monotonic()
-                if remaining <= 0:
-                    raise TimeoutError(f"no plan within {timeout} s (request {self.seq}, done {self._done})")
-                self._cond.wait(remaining)
+            if not self._cond.wait_for(lambda: self._done >= self.seq, timeout):
+                raise TimeoutError(f"no plan within {timeout} s (request {self.seq}, done {self._done})")

@@ -14,7 +14,6 @@ Runs under its session's lock (the ``lock`` given), as the sequencer does.
 from __future__ import annotations
 
 import threading
-import time
 from collections.abc import Callable
 from typing import Any
 
@@ -116,13 +115,9 @@ class SimControl:
 
     def wait(self, timeout: float = 60.0) -> Any:
         """Block until the newest request is answered; returns the check on screen (None after a failure)."""
-        deadline = time.monotonic() + timeout
         with self._cond:
-            while self._done < self.seq:
-                remaining = deadline - time.monotonic()
-                if remaining <= 0:
-                    raise TimeoutError(f"no physics check within {timeout} s (request {self.seq})")
-                self._cond.wait(remaining)
+            if not self._cond.wait_for(lambda: self._done >= self.seq, timeout):
+                raise TimeoutError(f"no physics check within {timeout} s (request {self.seq})")
             return self.check
 
     def close(self) -> None:

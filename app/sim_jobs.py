@@ -29,15 +29,14 @@ The session checks the request's ``seq`` once more when a result arrives
 """
 from __future__ import annotations
 
-import collections
 import threading
-import traceback
 from collections.abc import Callable, Hashable
 from dataclasses import dataclass
 from typing import Any
 
+from gait_designer.app.keyed_queue import LatestPerKey, wait_for_work
 from gait_designer.app.plan_process import PlannerProcess
-from gait_designer.app.worker import ErrorCallback, safe_call
+from gait_designer.app.worker import ErrorCallback, report_error, safe_call
 from gait_designer.planners import GaitPlan
 from gait_designer.robots import Robot
 
@@ -77,8 +76,7 @@ class SimulationPool:
         self.processes = bool(processes) and check_fn is None
         self._child: PlannerProcess | None = None
         self._cond = threading.Condition()
-        self._pending: dict[Hashable, SimRequest] = {}
-        self._ready: collections.deque[Hashable] = collections.deque()
+        self._queue: LatestPerKey[SimRequest] = LatestPerKey()
         self._running: dict[Hashable, SimRequest] = {}
         self._stale: set[int] = set()                  # id() of running requests whose result is not wanted
         self._stopping = False
@@ -94,20 +92,17 @@ class SimulationPool:
         with self._cond:
             if self._stopping:
                 return
-            if self._pending.pop(key, None) is not None:
+            if self._queue.put(key, request) is not None:
                 self.dropped += 1
-            self._pending[key] = request
             running = self._running.get(key)
             if running is not None:
                 self._stale.add(id(running))
-            if key not in self._ready:
-                self._ready.append(key)
             self._cond.notify()
 
     def forget(self, key: Hashable) -> None:
         """Drop ``key``'s pending request and the result of its running one (a new plan, a closed tab)."""
         with self._cond:
-            if self._pending.pop(key, None) is not None:
+            if self._queue.discard(key) is not None:
                 self.dropped += 1
             running = self._running.get(key)
             if running is not None:
@@ -116,14 +111,13 @@ class SimulationPool:
     def busy(self, key: Hashable) -> bool:
         """Whether ``key`` has a check waiting or running."""
         with self._cond:
-            return key in self._pending or key in self._running
+            return key in self._queue or key in self._running
 
     def shutdown(self, timeout: float = 5.0) -> None:
         """Drop every request, stop the worker and the child."""
         with self._cond:
             self._stopping = True
-            self._pending.clear()
-            self._ready.clear()
+            self._queue.clear()
             self._stale.update(id(r) for r in self._running.values())
             self._cond.notify_all()
         self._thread.join(timeout)            # a check in progress ends (its result is dropped)
@@ -133,24 +127,11 @@ class SimulationPool:
             child.close()
 
     # -- the worker ----------------------------------------------------------
-    def _next(self) -> tuple[Hashable, SimRequest] | None:
-        while self._ready:
-            key = self._ready.popleft()
-            request = self._pending.pop(key, None)
-            if request is not None:
-                return key, request
-        return None
-
     def _loop(self) -> None:
         while True:
             with self._cond:
-                job = None
-                while not self._stopping:
-                    job = self._next()
-                    if job is not None:
-                        break
-                    self._cond.wait()
-                if self._stopping or job is None:
+                job = wait_for_work(self._cond, self._queue.pop_next, lambda: self._stopping)
+                if job is None:
                     return
                 key, request = job
                 self._running[key] = request
@@ -187,10 +168,7 @@ class SimulationPool:
                 self.dropped += 1
                 return
             self.failed += 1
-            if req.on_error is not None:
-                safe_call(req.on_error, exc, req.seq)
-            else:
-                traceback.print_exc()
+            report_error(req.on_error, exc, req.seq)
             return
         if not self._wanted(req):
             self.dropped += 1

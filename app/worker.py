@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from gait_designer import planners
+from gait_designer.app.keyed_queue import LatestPerKey, wait_for_work
 from gait_designer.app.plan_process import PlannerProcess
 from gait_designer.app.streaming import MotionStream
 from gait_designer.planners import GaitPlan, Progress
@@ -88,8 +89,7 @@ class PlanningPool:
         self._children = [PlannerProcess(stream_interval=self.stream_interval) for _ in range(self.workers)] \
             if self.processes else []
         self._cond = threading.Condition()
-        self._pending: dict[Hashable, PlanRequest] = {}
-        self._ready: collections.deque[Hashable] = collections.deque()
+        self._queue: LatestPerKey[PlanRequest] = LatestPerKey()
         self._refine: collections.OrderedDict[Hashable, _Job] = collections.OrderedDict()
         self._running: dict[Hashable, _Job] = {}
         self._stopping = False
@@ -107,7 +107,7 @@ class PlanningPool:
         with self._cond:
             if self._stopping:
                 return
-            self._pending[key] = request
+            self._queue.put(key, request, take_turn=False)
             if self._refine.pop(key, None) is not None:
                 self.cancelled += 1
             job = self._running.get(key)
@@ -115,19 +115,15 @@ class PlanningPool:
                 job.superseded = True
                 if job.stage == "iterate" or (time.monotonic() - job.started) > self.patience:
                     job.cancel.set()
-            elif key not in self._ready:
-                self._ready.append(key)
+            else:
+                self._queue.take_turn(key)
             self._cond.notify()
 
     def forget(self, key: Hashable) -> None:
         """Drop ``key``'s pending request and cancel its running one (a tab that closed)."""
         with self._cond:
-            self._pending.pop(key, None)
+            self._queue.remove(key)
             self._refine.pop(key, None)
-            try:
-                self._ready.remove(key)
-            except ValueError:
-                pass
             job = self._running.get(key)
             if job is not None:
                 job.superseded = True
@@ -136,18 +132,17 @@ class PlanningPool:
     def busy(self, key: Hashable) -> bool:
         """Whether ``key`` has a request waiting or running."""
         with self._cond:
-            return key in self._pending or key in self._running or key in self._refine
+            return key in self._queue or key in self._running or key in self._refine
 
     def idle(self) -> bool:
         with self._cond:
-            return not self._pending and not self._running and not self._refine
+            return not self._queue and not self._running and not self._refine
 
     def shutdown(self, timeout: float = 5.0) -> None:
         """Cancel everything and stop the workers."""
         with self._cond:
             self._stopping = True
-            self._pending.clear()
-            self._ready.clear()
+            self._queue.clear()
             self._refine.clear()
             for job in self._running.values():
                 job.cancel.set()
@@ -162,11 +157,9 @@ class PlanningPool:
     # -- workers -----------------------------------------------------------
     def _next(self) -> _Job | None:
         """The next job: a new request (round robin over keys), else a queued second stage. Holds the lock."""
-        while self._ready:
-            key = self._ready.popleft()
-            request = self._pending.pop(key, None)
-            if request is not None:
-                return _Job(key, request, started=time.monotonic())
+        nxt = self._queue.pop_next()
+        if nxt is not None:
+            return _Job(*nxt, started=time.monotonic())
         if self._refine:
             key, job = self._refine.popitem(last=False)
             job.started = time.monotonic()
@@ -176,13 +169,8 @@ class PlanningPool:
     def _loop(self, child: PlannerProcess | None) -> None:
         while True:
             with self._cond:
-                job = None
-                while not self._stopping:
-                    job = self._next()
-                    if job is not None:
-                        break
-                    self._cond.wait()
-                if self._stopping or job is None:
+                job = wait_for_work(self._cond, self._next, lambda: self._stopping)
+                if job is None:
                     return
                 self._running[job.key] = job
             try:
@@ -190,8 +178,8 @@ class PlanningPool:
             finally:
                 with self._cond:
                     self._running.pop(job.key, None)
-                    if job.key in self._pending and job.key not in self._ready:
-                        self._ready.append(job.key)   # at the back: the other keys go first
+                    if job.key in self._queue:
+                        self._queue.take_turn(job.key)   # at the back: the other keys go first
                     self._cond.notify()
 
     def _plan(self, job: _Job, spec: Planner, values: dict[str, Any], *, stream: bool,
@@ -213,12 +201,12 @@ class PlanningPool:
         if child is not None:
             return child.plan(req.robot, spec, values, cancel=job.cancel, on_progress=progress if stream else None,
                               on_partial=partial if streaming else None, delay_first_stream=job.streamed_first,
-                              busy=lambda: bool(self._ready))
+                              busy=self._queue.waiting)
         fn = self._plan_fn or planners.plan
         if not stream:
             return fn(req.robot, spec, values, cancel=job.cancel)
         motions = MotionStream(req.robot, spec, req.values, partial, interval=self.stream_interval,
-                               delay_first=job.streamed_first, enabled=lambda: streaming and not self._ready,
+                               delay_first=job.streamed_first, enabled=lambda: streaming and not self._queue.waiting(),
                                cancel=job.cancel)
 
         def relay(p: Progress) -> None:
@@ -238,12 +226,12 @@ class PlanningPool:
                     result = self._plan(job, spec, quick, stream=False, child=child)
                     safe_call(req.on_result, result, False, req.seq)
                     with self._cond:
-                        if job.superseded or job.key in self._pending:
+                        if job.superseded or job.key in self._queue:
                             self.cancelled += 1
                             return
                         job.stage = "iterate"
                         job.streamed_first = True
-                        if self._ready and not self._stopping:
+                        if self._queue.waiting() and not self._stopping:
                             self._refine[job.key] = job      # the other tabs' first results go first
                             return
                 else:
@@ -258,10 +246,7 @@ class PlanningPool:
                 self.cancelled += 1
                 return
             self.failed += 1
-            if req.on_error is not None:
-                safe_call(req.on_error, exc, req.seq)
-            else:
-                traceback.print_exc()
+            report_error(req.on_error, exc, req.seq)
 
 
 def _quick_values(spec: Planner, values: dict[str, Any]) -> dict[str, Any] | None:
@@ -290,4 +275,13 @@ def safe_call(fn: Callable[..., None] | None, *args: Any) -> None:
     except PlanCancelled:
         raise
     except Exception:
+        traceback.print_exc()
+
+
+def report_error(on_error: ErrorCallback | None, exc: BaseException, seq: int) -> None:
+    """A failed request's error to its session's ``on_error`` (:func:`safe_call`); printed when it has none.
+    Called while ``exc`` is being handled."""
+    if on_error is not None:
+        safe_call(on_error, exc, seq)
+    else:
         traceback.print_exc()
