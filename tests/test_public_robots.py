@@ -5,8 +5,8 @@ type would) → every planner at its defaults → the ZMP inside the support pol
 the reported ZMP equal to pinocchio's centroidal-dynamics ZMP, a finite joint table, a servo table written.
 
 The robots are full-size humanoids (TALOS 90 kg with arms and grippers, Romeo with mesh feet), far from
-the ESYS robots Furuta et al. designed strategies I–IV for; ``KNOWN`` lists the plans that do not yet keep
-the ZMP inside at their defaults (strict: a fix shows up as an unexpected pass).
+the ESYS robots Furuta et al. designed strategies I–IV for: their defaults there are the ones the planners
+find by planning (``planners.common.default_search``, ``planners.furuta.robot_defaults``).
 """
 from __future__ import annotations
 
@@ -20,26 +20,17 @@ import pytest
 
 from gait_designer.app.cli import main
 from gait_designer.planners import InfeasiblePlanError, available_planners, plan
+from gait_designer.planners.common.support_polygon import support_margin
 from gait_designer.robots import load_robot
 from gait_designer.robots.rotations import base_to_pinocchio
 from gait_designer.testing.public_robots import public_biped
 
 ROBOTS = ("talos", "romeo")
-#: (robot, planner) → what goes wrong at the defaults: the Furuta planners' final states, pendulum lengths
-#: and double supports are the ESYS robots' (0.2 m COG, light legs); on a tall robot their ZMP leaves the soles
-KNOWN = {
-    ("talos", "vip"): "ZMP 19 mm outside at the last steps",
-    ("talos", "final-states"): "lateral final states infeasible (lean beyond the sole)",
-    ("talos", "double-support"): "ZMP 96 mm ahead at each lift-off",
-    ("talos", "multiphase"): "sole phase infeasible at the first step",
-    ("romeo", "vip"): "ZMP far outside (IK branch switch of the hip yaw)",
-    ("romeo", "final-states"): "lateral final states infeasible (lean beyond the sole)",
-    ("romeo", "double-support"): "ZMP 65 mm outside at each lift-off",
-    ("romeo", "multiphase"): "sole phase infeasible at the first step",
-}
+#: (robot, planner) → what goes wrong at the defaults (strict: a fix shows up as an unexpected pass)
+KNOWN: dict[tuple[str, str], str] = {}
 INFEASIBLE = {k for k, why in KNOWN.items() if "infeasible" in why}
 #: a joint table that jumps has no ZMP at the jump: the two finite-difference readings disagree there
-JUMPS = {("romeo", "vip")}
+JUMPS: set[tuple[str, str]] = set()
 MARGIN = 0.003       # [m] the ZMP stays this far inside the support polygon
 ZMP_AGREEMENT = 1e-3  # [m] reported ZMP against pinocchio's centroidal ZMP
 
@@ -112,8 +103,28 @@ def test_init_finds_both_legs_the_soles_and_the_mass(folders, name):
 
 @pytest.mark.parametrize(("name", "planner"), _cases(set(KNOWN)))
 def test_every_planner_at_its_defaults_keeps_the_zmp_inside_the_soles(plans, name, planner):
+    """3 mm inside, except where the planner's own reference ZMP lies on the sole's edge by design (strategy IV's
+    toe phase: the foot turns about its toe edge) — there the ZMP follows it within 1 mm, never outside."""
+    robot, p = plans(name, planner)
+    margin = p.series["zmp_margin_m"]
+    reference = support_margin(p.zmp_ref, p.feet, p.support, robot.sole_length, robot.sole_width)
+    need = np.clip(reference - 0.001, 0.0, MARGIN)
+    assert (margin >= need).all(), (margin.min(), p.warnings[:3])
+    relaxed = np.flatnonzero(margin < MARGIN)
+    if planner == "multiphase":     # only at the toe phases and the 0.2 s that lead the ZMP to the toe
+        toe = np.flatnonzero(p.series["toe_phase"] > 0)
+        assert all(np.abs(toe - i).min() * p.dt <= 0.2 + 1e-9 for i in relaxed)
+    else:
+        assert relaxed.size == 0
+
+
+@pytest.mark.parametrize(("name", "planner"), _cases(INFEASIBLE))
+def test_the_joints_put_each_sole_where_the_plan_has_it(plans, name, planner):
+    """TALOS's and Romeo's sole centres lie 5–23 mm off their ankles: planned on the conventional twin, each
+    sole rides on its twin foot where it is at the zero pose, so the legs reach it exactly (moved onto the
+    twin's sole centre, it asked a stretched leg for 0.4 mm more than it has, and the knee flipped)."""
     _, p = plans(name, planner)
-    assert p.metrics["zmp_margin_min_m"] >= MARGIN, (p.metrics["zmp_margin_min_m"], p.warnings[:3])
+    assert p.metrics["sole_error_max_m"] < 1e-6
 
 
 def centroidal_zmp(robot, base: np.ndarray, q: np.ndarray, dt: float) -> np.ndarray:

@@ -43,7 +43,7 @@ class Param:
     help: str = ""
     choices: tuple[str, ...] | None = None
     integer: bool = False
-    robot_default: Callable[[Robot], float] | None = dataclasses.field(default=None, compare=False, repr=False)
+    robot_default: Callable[[Robot], float | str] | None = dataclasses.field(default=None, compare=False, repr=False)
     scale: str = ""
 
     @property
@@ -67,6 +67,8 @@ class Param:
 
     def default_for(self, robot: Robot | None) -> float | str:
         """The default, computed from ``robot`` where the parameter depends on it."""
+        if robot is not None and self.robot_default is not None and self.is_choice:
+            return self.coerce(self.robot_default(robot))
         if robot is not None and self.robot_default is not None:
             value = float(self.robot_default(robot))
             if self.min is not None:
@@ -77,8 +79,9 @@ class Param:
         return self.default
 
     def _snap(self, value: float) -> float:
-        """Snap a robot-derived default down onto the slider grid (down: a lower COG stays reachable)."""
-        if self.step and self.min is not None:
+        """Snap a robot-derived default down onto the slider grid (down: a lower COG stays reachable); the declared
+        default stays as it is (a paper's value need not lie on the grid)."""
+        if self.step and self.min is not None and value != self.default:
             k = math.floor((value - self.min) / self.step + 1e-9)
             value = self.min + k * self.step
             value = round(value, 12)

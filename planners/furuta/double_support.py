@@ -69,6 +69,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from gait_designer.planners.common.context import PlanContext
+from gait_designer.planners.common.default_search import searched, searched_defaults
 from gait_designer.planners.common.gait import Footprint, Motion
 from gait_designer.planners.common.params import Param, shared, size_factor, size_scale
 from gait_designer.planners.common.planner import Planner
@@ -95,6 +96,7 @@ from gait_designer.planners.furuta.leg_geometry import (
     require_hip_yaw,
     support_angles,
 )
+from gait_designer.planners.furuta.robot_defaults import double_support_candidates
 from gait_designer.planners.furuta.twin import on_twin
 from gait_designer.planners.furuta.walk_assembly import WalkJoints, assemble, label_double, reach_warnings, side_by_side
 from gait_designer.planners.furuta.walk_timing import phase_samples, step_phases, turning_yaws
@@ -102,12 +104,19 @@ from gait_designer.planners.furuta.walk_timing import phase_samples, step_phases
 if TYPE_CHECKING:
     from gait_designer.robots import Robot
 
+_DEFAULTS = searched_defaults("double-support", double_support_candidates, specs=lambda: PARAMS,
+                              run=lambda: PLANNER.run)
+_SEARCHED = ("the shortest period (from the size-scaled one up) at which the 34 mm row, else the 11 mm row, plans "
+             "cleanly, with the longest double support")
+
 PARAMS: tuple[Param, ...] = (
     shared("n_steps", default=8, min=1),
-    shared("step_period", default=0.6, min=0.3, max=1.5, help="duration T of one step: single plus double support"),
-    shared("double_support_ratio", default=0.25, min=0.1, max=0.5),
-    Param("final_state", "Final state", "34mm", choices=("11mm", "34mm", "54mm", "stamp"),
-          help="landing posture of the single supports (a row of Table 3, or stepping on the spot)"),
+    searched(shared("step_period", default=0.6, min=0.3, max=1.5,
+                    help="duration T of one step: single plus double support"), _DEFAULTS, _SEARCHED),
+    searched(shared("double_support_ratio", default=0.25, min=0.1, max=0.5), _DEFAULTS, _SEARCHED),
+    searched(Param("final_state", "Final state", "34mm", choices=("11mm", "34mm", "54mm", "stamp"),
+                   help="landing posture of the single supports (a row of Table 3, or stepping on the spot)"),
+             _DEFAULTS, _SEARCHED),
     Param("knee_bend", "Knee bend", 20.0, 5.0, 45.0, 1.0, "deg",
           "support-knee flexion at touch-down and lift-off (shock absorption, Sec. 3.6)"),
     Param("pendulum_length_ratio", "Pendulum length", 1.0, 0.3, 5.0, 0.05, "",

@@ -78,6 +78,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from gait_designer.planners.common.context import PlanContext
+from gait_designer.planners.common.default_search import searched, searched_defaults
 from gait_designer.planners.common.gait import Footprint, Motion
 from gait_designer.planners.common.params import Param, shared, size_factor, size_scale
 from gait_designer.planners.common.planner import Planner
@@ -116,6 +117,7 @@ from gait_designer.planners.furuta.leg_geometry import (
     side_sign,
     swing_in_own_frame,
 )
+from gait_designer.planners.furuta.robot_defaults import final_states_candidates
 from gait_designer.planners.furuta.twin import on_twin
 from gait_designer.planners.furuta.walk_assembly import PhaseMotion, assemble, feet_together, label_double
 from gait_designer.planners.furuta.walk_timing import phase_samples, step_phases, turning_yaws
@@ -141,15 +143,23 @@ def _final_params() -> tuple[Param, ...]:
     return tuple(out)
 
 
+_DEFAULTS = searched_defaults("final-states", final_states_candidates, specs=lambda: PARAMS, run=lambda: PLANNER.run)
+_SEARCHED = ("Table 2's lateral states and the 34 mm row, else the shortest period (from the size-scaled one up) at "
+             "which the robot's own lateral pendulum and a row plan cleanly")
+
 PARAMS: tuple[Param, ...] = (
     shared("n_steps", default=8, min=1),
-    shared("step_period", default=0.6, min=0.3, max=1.5, help="duration T of one step (one single support)"),
-    Param("final_state", "Final state", "34mm", choices=("11mm", "34mm", "54mm", "stamp", "custom"),
-          help="the final state of the steady steps: a row of Table 3, stepping on the spot, or the custom values"),
+    searched(shared("step_period", default=0.6, min=0.3, max=1.5, help="duration T of one step (one single support)"),
+             _DEFAULTS, _SEARCHED),
+    searched(Param("final_state", "Final state", "34mm", choices=("11mm", "34mm", "54mm", "stamp", "custom"),
+                   help="the final state of the steady steps: a row of Table 3, stepping on the spot, or the custom "
+                        "values"), _DEFAULTS, _SEARCHED),
     *_final_params(),
-    Param("lateral_lean", "Lateral lean", 12.5, 0.0, 25.0, 0.5, "deg", "mid-step lean of the legs (Table 2: 12.5°)"),
-    Param("lateral_rate", "Lateral rate", 109.0, 0.0, 300.0, 1.0, "deg/s",
-          "roll rate of the legs at the support exchange (Table 2: 109°/s)", scale="rate"),
+    searched(Param("lateral_lean", "Lateral lean", 12.5, 0.0, 25.0, 0.5, "deg",
+                   "mid-step lean of the legs (Table 2: 12.5°)"), _DEFAULTS, _SEARCHED),
+    searched(Param("lateral_rate", "Lateral rate", 109.0, 0.0, 300.0, 1.0, "deg/s",
+                   "roll rate of the legs at the support exchange (Table 2: 109°/s)", scale="rate"),
+             _DEFAULTS, _SEARCHED),
     shared("swing_height", default=0.012, max=0.04, help="lift of the swing foot at mid-step (Eq. 11's knee term)"),
     shared("turn", min=-5.0, max=5.0,
            help="heading change per step [deg] (coordinate transformation of the footsteps)"),

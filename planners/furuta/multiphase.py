@@ -89,6 +89,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from gait_designer.planners.common.context import PlanContext
+from gait_designer.planners.common.default_search import searched, searched_defaults
 from gait_designer.planners.common.gait import Footprint, Motion
 from gait_designer.planners.common.params import Param, shared
 from gait_designer.planners.common.planner import Planner
@@ -113,6 +114,7 @@ from gait_designer.planners.furuta.multiphase_design import (
     sagittal_motion,
     toe_correction,
 )
+from gait_designer.planners.furuta.robot_defaults import multiphase_candidates
 from gait_designer.planners.furuta.transition_momentum import measure_momentum, point_mass_momentum
 from gait_designer.planners.furuta.twin import on_twin
 from gait_designer.planners.furuta.walk_assembly import PhaseMotion, WalkJoints, assemble, label_double, reach_warnings
@@ -122,10 +124,15 @@ from gait_designer.robots.zmp import multibody_zmp
 if TYPE_CHECKING:
     from gait_designer.robots import Robot
 
+_DEFAULTS = searched_defaults("multiphase", multiphase_candidates, specs=lambda: PARAMS, run=lambda: PLANNER.run)
+_SEARCHED = "the shortest period (from the size-scaled one up) with the longest step (from the size-scaled one down) " \
+            "that plans cleanly"
+
 PARAMS: tuple[Param, ...] = (
     shared("n_steps", default=8, min=2),
-    shared("step_length", default=0.06, min=0.02, max=0.1),
-    shared("step_period", default=0.5, min=0.4, max=1.5, help="duration T of one step: single plus double support"),
+    searched(shared("step_length", default=0.06, min=0.02, max=0.1), _DEFAULTS, _SEARCHED),
+    searched(shared("step_period", default=0.5, min=0.4, max=1.5,
+                    help="duration T of one step: single plus double support"), _DEFAULTS, _SEARCHED),
     shared("double_support_ratio", default=0.2, min=0.1, max=0.5),
     Param("transition", "Sole → toe", 0.7, 0.4, 0.9, 0.01, "",
           "fraction of the single support spent on the sole before the ankle locks (Fig. 26: 0.45 s)"),

@@ -13,26 +13,32 @@ hips, small offsets between the joint lines — is planned on its **twin**:
 * each twin leg has the canonical joints at the points of the robot's leg,
   moved onto the vertical through its hip centre: the hip axes at the hip
   centre, the knee at the knee joint's height, the ankle axes at the ankle
-  centre's height, the sole frame at the sole's height, level;
+  centre's height, the sole frame at the sole's height, level; its sole is
+  the largest rectangle centred under the ankle inside the robot's sole (a
+  sole centre a few millimetres off the ankle shortens or narrows it);
 * every body of the robot is re-attached to the twin body of the same role
   (the leg joint nearest above it) with its mass, centre of mass and inertia
   as they are in the world at the zero pose; bodies outside the legs (arms,
   head) join the root, held at the robot's hold pose (``[hold]``, else zero).
 
-At the zero pose the twin and the robot have the same mass distribution,
-leg lengths and soles; a robot already in the conventions is its own twin
+At the zero pose the twin and the robot have the same mass distribution
+and leg lengths; a robot already in the conventions is its own twin
 (:func:`needs_twin`).  The planned motion is brought back (:func:`retarget`):
 the waist keeps its pose (shifted by the fixed offset between the two root
-frames), each sole of the robot is put where the twin's sole is, by the
-robot's own leg inverse kinematics (``robots.ik.leg_ik``: any axes, any
-order, any offsets), and the evaluation then computes the robot's own
-multi-body ZMP — what the twin's simplifications cost is measured there.
+frames), each sole of the robot rides on its twin foot where it is at the
+zero pose (so the leg is exactly as stretched as the twin's: a sole moved
+onto the twin's sole centre would ask a straight leg for more length than
+it has), put there by the robot's own leg inverse kinematics
+(``robots.ik.leg_ik``: any axes, any order, any offsets), and the
+evaluation then computes the robot's own multi-body ZMP on the robot's own
+soles — what the twin's simplifications cost is measured there.
 """
 from __future__ import annotations
 
 import dataclasses
 import functools
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -45,7 +51,7 @@ from gait_designer.planners.furuta.leg_geometry import SIDES, leg_layout
 from gait_designer.robots.ik import leg_geometry, leg_ik
 from gait_designer.robots.kinematics import frame_poses
 from gait_designer.robots.model import Leg
-from gait_designer.robots.rotations import quat_to_matrix
+from gait_designer.robots.rotations import matrix_yaw, quat_to_matrix
 from gait_designer.robots.urdf_legs import joint_roles, zero_pose
 
 if TYPE_CHECKING:
@@ -100,8 +106,9 @@ def _world_inertia(model: pin.Model, data: pin.Data, jid: int) -> pin.Inertia:
     return data.oMi[jid].act(model.inertias[jid])
 
 
-def _build(robot: Robot) -> tuple[pin.Model, dict[str, Leg], np.ndarray]:
-    """The twin's pinocchio model, its legs, and the robot's root origin in the twin's root frame."""
+def _build(robot: Robot) -> tuple[pin.Model, dict[str, Leg], np.ndarray, dict[str, SolePose]]:
+    """The twin's pinocchio model, its legs, the robot's root origin in the twin's root frame, and each robot sole's
+    pose in its twin sole's frame."""
     model, data = robot.model, robot.model.createData()
     q_hold = pin.neutral(model)
     q_hold[7:] = robot.hold_q                   # the arms (and the rest) as the planners hold them
@@ -115,7 +122,7 @@ def _build(robot: Robot) -> tuple[pin.Model, dict[str, Leg], np.ndarray]:
     base = twin.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "root_joint")
     twin.addJointFrame(base, -1)
     bodies: dict[tuple[str, str] | None, tuple[int, np.ndarray]] = {None: (base, root)}   # joint id, world origin
-    names, legs = [], {}
+    names, legs, soles = [], {}, {}
     for side in SIDES:
         source = {role: (joint, sign) for joint, role, sign in leg_joints[side]}
         hip = hips[side] - root
@@ -131,18 +138,20 @@ def _build(robot: Robot) -> tuple[pin.Model, dict[str, Leg], np.ndarray]:
             _copy_limits(model, model.getJointId(source[role][0]), twin, parent, source[role][1])
             at = point
             names.append(f"{side}_{role}")
-        sole_z = float(data.oMf[robot.legs[side].frame_id].translation[2])
-        sole = twin.addFrame(pin.Frame(f"{side}_sole", parent, pin.SE3(np.eye(3), np.r_[hip[:2], sole_z] - at),
-                                       pin.FrameType.OP_FRAME))
+        sole = data.oMf[robot.legs[side].frame_id]
+        sole_z = float(sole.translation[2])
+        soles[side] = SolePose(np.array(sole.rotation), sole.translation - np.r_[hips[side][:2], sole_z])
+        fid = twin.addFrame(pin.Frame(f"{side}_sole", parent, pin.SE3(np.eye(3), np.r_[hip[:2], sole_z] - at),
+                                      pin.FrameType.OP_FRAME))
         legs[side] = Leg(side=side, joints=tuple(n for n in names if n.startswith(side)), sole_frame=f"{side}_sole",
-                         columns=(), frame_id=int(sole))
+                         columns=(), frame_id=int(fid))
     for jid, owner in _owner(robot, by_id).items():      # every body, at its zero-pose place in the world
         tid, origin = bodies[owner]
         twin.appendBodyToJoint(tid, pin.SE3(np.eye(3), -origin).act(_world_inertia(model, data, jid)),
                                pin.SE3.Identity())
     legs = {side: dataclasses.replace(leg, columns=tuple(names.index(j) for j in leg.joints)) for side, leg in
             legs.items()}
-    return twin, legs, -root
+    return twin, legs, -root, soles
 
 
 def _copy_limits(model: pin.Model, src: int, twin: pin.Model, jid: int, sign: int) -> None:
@@ -154,30 +163,75 @@ def _copy_limits(model: pin.Model, src: int, twin: pin.Model, jid: int, sign: in
     twin.effortLimit[twin.joints[jid].idx_v] = model.effortLimit[model.joints[src].idx_v]
 
 
+@dataclass(frozen=True)
+class SolePose:
+    """A robot sole's pose in its twin sole's frame: rotation ``R (3, 3)``, position ``p (3,)`` [m]."""
+
+    R: np.ndarray
+    p: np.ndarray
+
+
+@dataclass(frozen=True)
+class Twin:
+    """The conventional twin of a robot (module docstring): ``robot`` the twin, ``root_offset`` the robot's root
+    origin in the twin's root frame [m], ``soles`` side → the robot's sole in the twin's sole frame."""
+
+    robot: Robot
+    root_offset: np.ndarray
+    soles: dict[str, SolePose]
+
+
 @per_robot_model(maxsize=16)
-def twin_of(robot: Robot) -> tuple[Robot, np.ndarray]:
-    """The conventional twin of ``robot`` and the robot's root origin in the twin's root frame [m] (cached)."""
+def twin(robot: Robot) -> Twin:
+    """The :class:`Twin` of ``robot`` (cached per robot model).
+
+    The twin's soles are the largest rectangles centred under its ankles that
+    fit inside the robot's soles, so a walk that keeps the twin's ZMP inside
+    them keeps the robot's inside its own.
+    """
     from gait_designer.robots.stand import stand_com_height
 
-    model, legs, offset = _build(robot)
-    twin = dataclasses.replace(robot, model=model, joint_names=tuple(model.names[2:]), legs=legs,
-                               stand_com_height=stand_com_height(robot), servos={}, servo_stiffness={},
-                               locked_joints=(), hold={})
-    return twin, offset
+    model, legs, offset, soles = _build(robot)
+    dx = max(abs(float(s.p[0])) for s in soles.values())
+    dy = max(abs(float(s.p[1])) for s in soles.values())
+    if dx >= 0.5 * robot.sole_length or dy >= 0.5 * robot.sole_width:
+        raise InfeasiblePlanError(f"robot '{robot.name}': its sole centre lies {dx * 1000:.0f} mm ahead or behind and "
+                                  f"{dy * 1000:.0f} mm beside the ankle, off the sole; check the robot.toml's "
+                                  "sole_frame / sole_xyz")
+    robot_twin = dataclasses.replace(robot, model=model, joint_names=tuple(model.names[2:]), legs=legs,
+                                     stand_com_height=stand_com_height(robot), servos={}, servo_stiffness={},
+                                     locked_joints=(), hold={}, sole_length=robot.sole_length - 2 * dx,
+                                     sole_width=robot.sole_width - 2 * dy)
+    return Twin(robot=robot_twin, root_offset=offset, soles=soles)
 
 
-def retarget(motion: Motion, twin: Robot, robot: Robot, offset: np.ndarray) -> Motion:
-    """``motion`` planned on ``twin`` as a motion of ``robot``: the same soles and waist (module docstring)."""
+def twin_of(robot: Robot) -> tuple[Robot, np.ndarray]:
+    """The conventional twin of ``robot`` and the robot's root origin in the twin's root frame [m] (cached)."""
+    t = twin(robot)
+    return t.robot, t.root_offset
+
+
+def retarget(motion: Motion, robot: Robot, t: Twin) -> Motion:
+    """``motion`` planned on the twin ``t`` as a motion of ``robot``: the same waist and feet (module docstring).
+
+    Each robot sole keeps its zero-pose place on its twin foot (:attr:`Twin.soles`), so its leg is exactly
+    as stretched as the twin's; ``feet`` and ``footsteps`` become the robot's sole centres.
+    """
     base = motion.base.copy()
     R = quat_to_matrix(base[:, 3:7])
-    base[:, :3] += np.einsum("nij,j->ni", R, offset)
-    ids = [twin.legs[s].frame_id for s in SIDES]
-    Rs, ps = frame_poses(twin, ids, motion.base, motion.q)
+    base[:, :3] += np.einsum("nij,j->ni", R, t.root_offset)
+    Rs, ps = frame_poses(t.robot, [t.robot.legs[s].frame_id for s in SIDES], motion.base, motion.q)
     q = np.tile(robot.hold_q, (motion.n, 1))
+    feet = {}
     for k, side in enumerate(SIDES):
-        sol = leg_ik(robot, side, base, ps[:, k], Rs[:, k])
-        q[:, list(robot.legs[side].columns)] = sol.q
-    return dataclasses.replace(motion, base=base, q=q)
+        R_sole, p_sole = Rs[:, k] @ t.soles[side].R, ps[:, k] + Rs[:, k] @ t.soles[side].p
+        q[:, list(robot.legs[side].columns)] = leg_ik(robot, side, base, p_sole, R_sole).q
+        feet[side] = np.c_[p_sole, matrix_yaw(R_sole)]
+    steps = []
+    for f in motion.footsteps:
+        (dx, dy), c, s = t.soles[f.side].p[:2], np.cos(f.yaw), np.sin(f.yaw)
+        steps.append(dataclasses.replace(f, x=f.x + c * dx - s * dy, y=f.y + s * dx + c * dy))
+    return dataclasses.replace(motion, base=base, q=q, feet=feet, footsteps=steps)
 
 
 def on_twin(run: Callable[[Robot, dict[str, Any], Any], Motion]) -> Callable[[Robot, dict[str, Any], Any], Motion]:
@@ -186,6 +240,6 @@ def on_twin(run: Callable[[Robot, dict[str, Any], Any], Motion]) -> Callable[[Ro
     def wrapped(robot: Robot, params: dict[str, Any], ctx: Any) -> Motion:
         if not needs_twin(robot):
             return run(robot, params, ctx)
-        twin, offset = twin_of(robot)
-        return retarget(run(twin, params, ctx), twin, robot, offset)
+        t = twin(robot)
+        return retarget(run(t.robot, params, ctx), robot, t)
     return wrapped

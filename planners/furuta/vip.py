@@ -69,6 +69,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from gait_designer.planners.common.context import PlanContext
+from gait_designer.planners.common.default_search import searched, searched_defaults
 from gait_designer.planners.common.gait import Footprint, Motion
 from gait_designer.planners.common.params import Param, shared
 from gait_designer.planners.common.planner import Planner
@@ -85,6 +86,7 @@ from gait_designer.planners.furuta.footprints import (
 )
 from gait_designer.planners.furuta.joint_solving import base_on_support, single_support_joints, sole_pose
 from gait_designer.planners.furuta.leg_geometry import SIDES, leg_layout, other, require_hip_yaw, side_sign
+from gait_designer.planners.furuta.robot_defaults import vip_candidates
 from gait_designer.planners.furuta.twin import on_twin
 from gait_designer.planners.furuta.walk_assembly import PhaseMotion, assemble, feet_together, label_double
 from gait_designer.planners.furuta.walk_timing import Phase, phase_samples, step_phases, turning_yaws
@@ -94,17 +96,21 @@ if TYPE_CHECKING:
 
 MAX_LEAN = math.radians(20.0)   # [rad] largest end-of-step lean of the support leg the linear model is used for
 
+_DEFAULTS = searched_defaults("vip", vip_candidates, specs=lambda: PARAMS, run=lambda: PLANNER.run)
+_SEARCHED = "the shortest period (from the size-scaled one up) with the longest lateral length that plans cleanly"
+
 PARAMS: tuple[Param, ...] = (
     shared("n_steps", default=8, min=1),
     shared("step_length", default=0.04, max=0.1, help="steady step length: distance between successive footprints"),
-    shared("step_period", default=0.6, min=0.3, max=1.5, help="duration T of one step (one single support)"),
+    searched(shared("step_period", default=0.6, min=0.3, max=1.5, help="duration T of one step (one single support)"),
+             _DEFAULTS, _SEARCHED),
     Param("sigma", "σ", 1.0, 0.5, 1.5, 0.01, "",
           "Eqs. 21–23: end lean / start lean of each steady step; 1 steady, > 1 speeds up, < 1 slows down"),
     Param("ramp_steps", "Ramp steps", 2, 1, 8, 1, "",
           "steps to start (σ > 1 from standing) and to stop (σ down to 0)", integer=True),
     Param("theta5s", "θ5s", 30.0, 0.0, 70.0, 1.0, "deg", "swing-knee flexion amplitude θ5s of Eq. 11"),
-    Param("lateral_length_ratio", "Lateral length", 1.7, 0.5, 3.0, 0.05, "",
-          "virtual lateral pendulum length / the robot's equivalent length (Eq. 28)"),
+    searched(Param("lateral_length_ratio", "Lateral length", 1.7, 0.5, 3.0, 0.05, "",
+                   "virtual lateral pendulum length / the robot's equivalent length (Eq. 28)"), _DEFAULTS, _SEARCHED),
     Param("kick_time", "Kick time", 0.05, 0.01, 0.5, 0.01, "s",
           "duration of the push of Eq. 24 (K_kick = M L / kick_time); lengthened when its ZMP would pass half "
           "the heel", scale="time"),

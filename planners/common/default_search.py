@@ -1,0 +1,115 @@
+"""Robot defaults found by planning: the first candidate setting whose plan keeps the ZMP inside the soles.
+
+A paper's default suits the paper's robot.  On another robot (a 1.7 m
+humanoid whose pendulum is slower, soles narrower for its size, legs
+heavier) the same setting can leave the support polygon, and no single
+formula says which setting will not: the multi-body ZMP of the whole plan is
+the judge.  So a planner can declare, for a few of its parameters, a list of
+candidate settings in its order of preference — the paper's (size-scaled)
+first, then settings that move towards physics the planner's models leave
+out (a slower step, the robot's own pendulum rates) — and its default on a
+robot is the first candidate whose plan, with every other parameter at its
+default, is *clean*: in every frame its multi-body ZMP is
+
+    DEFAULT_MARGIN inside the support polygon, or as far inside as the
+    planner's own reference ZMP less REFERENCE_SLACK, when the planner puts
+    its reference nearer the edge by design (strategy IV's toe phase turns
+    the foot about its toe edge, with the ZMP on that edge), never outside.
+
+When none is clean the candidate with the largest margin is taken (the
+first when none plans).  The search runs once per robot model and planner
+(:func:`~planners.common.robot_cache.per_robot_model`); on the shipped
+robots the paper's setting is clean and it costs one plan.
+"""
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Iterable, Sequence
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from gait_designer.planners.common.context import PlanContext
+from gait_designer.planners.common.gait import GaitPlan, Motion
+from gait_designer.planners.common.params import Param, resolve, scaled, size_factor
+from gait_designer.planners.common.robot_cache import per_robot_model
+from gait_designer.planners.common.support_polygon import support_margin
+from gait_designer.planners.errors import PlannerError
+
+if TYPE_CHECKING:
+    from gait_designer.robots import Robot
+
+DEFAULT_MARGIN = 0.003    # [m] a default plan's multi-body ZMP stays this far inside the support polygon
+REFERENCE_SLACK = 0.001   # [m] ... or this near the planner's reference ZMP where that lies nearer the edge
+
+Candidate = dict[str, Any]
+Run = Callable[[Any, dict[str, Any], PlanContext], Motion]
+
+
+def clean_margin(robot: Robot, plan: GaitPlan) -> float:
+    """How far [m] ``plan`` is from clean (module docstring): ≥ 0 when clean, negative by the shortfall."""
+    margin = np.asarray(plan.series["zmp_margin_m"], dtype=float)
+    reference = support_margin(plan.zmp_ref, plan.feet, plan.support, robot.sole_length, robot.sole_width)
+    need = np.clip(reference - REFERENCE_SLACK, 0.0, DEFAULT_MARGIN)
+    return float(np.min(margin - need))
+
+
+def first_clean(robot: Robot, candidates: Iterable[Candidate], *, planner: str, specs: Sequence[Param],
+                run: Run) -> Candidate:
+    """The first of ``candidates`` whose plan of ``robot`` is clean, else the one nearest to it (module docstring).
+
+    ``specs`` and ``run`` are the planner's parameters and run function; each
+    candidate sets some of the parameters, the rest take their defaults.
+    """
+    from gait_designer.planners.common.evaluate import evaluate
+
+    best: tuple[float, Candidate] | None = None
+    first = None
+    for cand in candidates:
+        first = cand if first is None else first
+        try:
+            params = resolve(specs, cand, robot=robot, planner=planner)
+            motion = run(robot, params, PlanContext())
+            score = clean_margin(robot, evaluate(robot, motion, planner=planner, params=params))
+        except PlannerError:
+            continue
+        if score >= 0.0:
+            return cand
+        if best is None or score > best[0]:
+            best = (score, cand)
+    if first is None:
+        raise ValueError("no candidate settings to search")
+    return first if best is None else best[1]
+
+
+def searched_defaults(planner: str, candidates: Callable[[Robot, Sequence[Param]], Iterable[Candidate]],
+                      specs: Callable[[], Sequence[Param]], run: Callable[[], Run]) -> Callable[[Robot], Candidate]:
+    """``robot → setting``: :func:`first_clean` of ``candidates(robot, specs)``, once per robot model.
+
+    ``specs`` and ``run`` are called when the search runs (the planner module
+    declares its parameters with defaults that come from this search).
+    """
+    @per_robot_model(maxsize=32)
+    def search(robot: Robot) -> Candidate:
+        return first_clean(robot, candidates(robot, specs()), planner=planner, specs=specs(), run=run())
+
+    return search
+
+
+def searched(p: Param, search: Callable[[Robot], Candidate], why: str) -> Param:
+    """``p`` with its robot default taken from ``search``'s setting; ``why`` (the help's end) says how it is found."""
+    def value(robot: Robot) -> Any:
+        return search(robot)[p.name]
+    return dataclasses.replace(p, robot_default=value, help=f"{p.help}; default: {why}")
+
+
+def scaled_param(specs: Sequence[Param], name: str, robot: Robot) -> Param:
+    """The parameter ``name`` of ``specs`` as it applies to ``robot`` (size-scaled default and range)."""
+    return scaled(next(p for p in specs if p.name == name), size_factor(robot))
+
+
+def period_candidates(p: Param, *, span: float = 2.5) -> list[float]:
+    """Step periods [s] from ``p``'s default up, every other slider step, to ``span`` times it (within its range)."""
+    stride = 2 * float(p.step or 0.05)
+    top = min(float(p.default) * span, float(p.max if p.max is not None else np.inf))
+    return [round(float(p.default) + stride * k, 9) for k in range(int((top - float(p.default)) / stride + 1e-9) + 1)]

@@ -1,0 +1,54 @@
+"""Defaults found by planning (planners.common.default_search, planners.furuta.robot_defaults).
+
+The search keeps a paper's setting where it plans cleanly, takes the first clean candidate in the stated
+order otherwise, and falls back to the nearest one when none is clean.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gait_designer.planners import get_planner, plan, resolve
+from gait_designer.planners.common.default_search import DEFAULT_MARGIN, clean_margin, first_clean
+from gait_designer.planners.furuta import robot_defaults as rd
+from gait_designer.robots import SHIPPED_ROBOTS, load_robot
+
+CANDIDATES = {"vip": rd.vip_candidates, "final-states": rd.final_states_candidates,
+              "double-support": rd.double_support_candidates, "multiphase": rd.multiphase_candidates}
+
+
+@pytest.mark.parametrize("name", SHIPPED_ROBOTS)
+def test_the_shipped_robots_keep_the_papers_settings(name):
+    robot = load_robot(name)
+    for planner, candidates in CANDIDATES.items():
+        spec = get_planner(planner)
+        paper = next(iter(candidates(robot, spec.params)))
+        got = resolve(spec.params, {}, robot=robot, planner=planner)
+        assert {k: got[k] for k in paper} == paper, planner
+        assert clean_margin(robot, plan(robot, planner)) >= 0.0, planner
+
+
+def test_the_first_clean_candidate_wins_and_the_nearest_when_none_is_clean():
+    robot, spec = load_robot("mk3"), get_planner("vip")
+    fast, faster, paper, slow = ({"step_period": 0.4}, {"step_period": 0.3}, {"step_period": 0.6},
+                                 {"step_period": 0.8})
+    score = {c["step_period"]: clean_margin(robot, plan(robot, "vip", c)) for c in (fast, faster, paper, slow)}
+    assert score[0.3] < score[0.4] < 0.0 <= min(score[0.6], score[0.8])
+    assert first_clean(robot, [fast, paper, slow], planner="vip", specs=spec.params, run=spec.run) is paper
+    assert first_clean(robot, [faster, fast], planner="vip", specs=spec.params, run=spec.run) is fast
+    assert first_clean(robot, [{"step_period": 9.0}, faster], planner="vip", specs=spec.params,
+                       run=spec.run) is faster       # a candidate that does not plan is passed over
+
+
+def test_a_clean_plan_keeps_its_zmp_inside_by_the_margin_or_on_its_reference():
+    """clean_margin against a direct reading: margin ≥ 3 mm, or ≥ the reference's margin less 1 mm where the
+    planner puts its reference nearer the edge (mk3's toe phase), never outside."""
+    robot = load_robot("mk3")
+    for planner in ("vip", "multiphase"):
+        p = plan(robot, planner)
+        margin = p.series["zmp_margin_m"]
+        assert margin.min() >= 0.0
+        near = margin < DEFAULT_MARGIN
+        assert (near.any() and planner == "multiphase") or not near.any()
+        if near.any():      # the toe phases: the reference on the toe edge and the ZMP with it
+            assert np.all(p.series["toe_phase"][near] + np.roll(p.series["toe_phase"], -10)[near] > 0)
