@@ -20,7 +20,11 @@ cleanly; the search itself and its criterion are in
   lateral pendulum's (Eq. 25 with its α and q_m: mid-step lean
   ``q_m (1 − 1/cosh(αT/2))`` at rest, exchange rate ``q_m α tanh(αT/2)``)
   — on Mk.3 at 0.6 s these are 15.1° and 134°/s, Table 2's 12.5° and
-  109°/s times 1.2 — with the 34 mm row, then the 11 mm row.
+  109°/s times 1.2 — with the 34 mm row, then the 11 mm row, then the
+  11 mm row with the lean 0.5° and 1° more (the rate scaled with it).  The walk starts and stops
+  holding that lean at rest, where the ZMP lies under the centre of mass:
+  ``b (q_m − lean) / (M g)`` inwards of the ankle, 27 mm of Unitree G1's
+  28 mm half-sole at its natural 10° (1.3 s); 10.5° keeps it inside.
 * ``double-support`` (III): the period from the scaled one up, and at each
   the 34 mm row, then the 11 mm row, each with the double-support ratio
   0.25, 0.16, 0.1 (on TALOS a long double support leaves the ZMP at the toe
@@ -44,6 +48,7 @@ if TYPE_CHECKING:
 
 LATERAL_RATIOS = (1.7, 1.35, 1.0)          # vip's virtual lateral length ratios, in order of preference
 STEADY_ROWS = ("34mm", "11mm")             # Table 3's rows, in order of preference
+HOLD_LEANS = (0.5, 1.0)                    # [deg] final-states: the natural lean raised by these (narrow soles)
 DOUBLE_SUPPORT_RATIOS = (0.25, 0.16, 0.1)  # double-support's ratios, in order of preference
 STEP_FRACTIONS = (1.0, 0.75, 0.5, 0.375)   # multiphase: fractions of the scaled step length tried
 
@@ -82,6 +87,9 @@ def final_states_candidates(robot: Robot, specs: Sequence[Param]) -> Iterator[Ca
         lean, rate = natural_lateral_states(robot, period)
         for row in STEADY_ROWS:
             yield {"step_period": period, "final_state": row, "lateral_lean": lean, "lateral_rate": rate}
+        for more in HOLD_LEANS:     # the same roll, scaled: the exchange rate grows with the lean
+            yield {"step_period": period, "final_state": STEADY_ROWS[-1], "lateral_lean": lean + more,
+                   "lateral_rate": float(round(rate * (lean + more) / lean))}
 
 
 def double_support_candidates(robot: Robot, specs: Sequence[Param]) -> Iterator[Candidate]:
