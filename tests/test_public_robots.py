@@ -108,7 +108,7 @@ def test_every_planner_at_its_defaults_keeps_the_zmp_inside_the_soles(plans, nam
     robot, p = plans(name, planner)
     margin = p.series["zmp_margin_m"]
     reference = support_margin(p.zmp_ref, p.feet, p.support, robot.sole_length, robot.sole_width)
-    need = np.clip(reference - 0.001, 0.0, MARGIN)
+    need = np.where(reference < 0.0, MARGIN, np.clip(reference - 0.001, 0.0, MARGIN))
     assert (margin >= need).all(), (margin.min(), p.warnings[:3])
     relaxed = np.flatnonzero(margin < MARGIN)
     if planner == "multiphase":     # only at the toe phases and the 0.2 s that lead the ZMP to the toe

@@ -14,7 +14,8 @@ default, is *clean*: in every frame its multi-body ZMP is
     DEFAULT_MARGIN inside the support polygon, or as far inside as the
     planner's own reference ZMP less REFERENCE_SLACK, when the planner puts
     its reference nearer the edge by design (strategy IV's toe phase turns
-    the foot about its toe edge, with the ZMP on that edge), never outside.
+    the foot about its toe edge, with the ZMP on that edge), never outside;
+    a reference outside the polygon is no design, and asks the full margin.
 
 When none is clean the candidate with the largest margin is taken (the
 first when none plans).  The search runs once per robot model and planner
@@ -50,7 +51,7 @@ def clean_margin(robot: Robot, plan: GaitPlan) -> float:
     """How far [m] ``plan`` is from clean (module docstring): ≥ 0 when clean, negative by the shortfall."""
     margin = np.asarray(plan.series["zmp_margin_m"], dtype=float)
     reference = support_margin(plan.zmp_ref, plan.feet, plan.support, robot.sole_length, robot.sole_width)
-    need = np.clip(reference - REFERENCE_SLACK, 0.0, DEFAULT_MARGIN)
+    need = np.where(reference < 0.0, DEFAULT_MARGIN, np.clip(reference - REFERENCE_SLACK, 0.0, DEFAULT_MARGIN))
     return float(np.min(margin - need))
 
 
