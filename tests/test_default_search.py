@@ -5,10 +5,12 @@ order otherwise, and falls back to the nearest one when none is clean.
 """
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
-from gait_designer.planners import get_planner, plan, resolve
+from gait_designer.planners import available_planners, get_planner, plan, resolve
 from gait_designer.planners.common.default_search import DEFAULT_MARGIN, clean_margin, first_clean
 from gait_designer.planners.furuta import robot_defaults as rd
 from gait_designer.robots import SHIPPED_ROBOTS, load_robot
@@ -52,3 +54,31 @@ def test_a_clean_plan_keeps_its_zmp_inside_by_the_margin_or_on_its_reference():
         assert (near.any() and planner == "multiphase") or not near.any()
         if near.any():      # the toe phases: the reference on the toe edge and the ZMP with it
             assert np.all(p.series["toe_phase"][near] + np.roll(p.series["toe_phase"], -10)[near] > 0)
+
+
+VARIANTS = Path(__file__).parent / "data" / "variants"
+
+
+@pytest.fixture(scope="module")
+def variant_robots(tmp_path_factory) -> dict[str, object]:
+    from gait_designer.app.cli import main
+
+    out = {}
+    for name in ("conventional", "roll_before_pitch", "arms_head", "scaled_x4"):
+        folder = tmp_path_factory.mktemp("variants") / name
+        assert main(["robot", "init", str(VARIANTS / name), "--out", str(folder)]) == 0
+        out[name] = load_robot(folder)
+    return out
+
+
+@pytest.mark.parametrize("planner", available_planners())
+@pytest.mark.parametrize("variant", ["conventional", "roll_before_pitch", "arms_head", "scaled_x4"])
+def test_every_planner_plans_cleanly_at_its_defaults_on_the_test_robots(variant_robots, variant, planner):
+    """The conventions the shipped robots do not use (roll before pitch, arms and a head, four times the size):
+    every default plan keeps the ZMP 3 mm inside, or on its reference's edge (toe phases), never outside —
+    ``straight`` on the 4× robot needed a longer height smoothing, ``multiphase`` on roll-before-pitch hips
+    its toe phases corrected on the robot's own ZMP rather than the twin's."""
+    robot = variant_robots[variant]
+    p = plan(robot, planner)
+    assert p.metrics["zmp_margin_min_m"] >= 0.0
+    assert clean_margin(robot, p) >= 0.0, (p.metrics["zmp_margin_min_m"], p.warnings[:2])

@@ -116,10 +116,9 @@ from gait_designer.planners.furuta.multiphase_design import (
 )
 from gait_designer.planners.furuta.robot_defaults import multiphase_candidates
 from gait_designer.planners.furuta.transition_momentum import measure_momentum, point_mass_momentum
-from gait_designer.planners.furuta.twin import on_twin
+from gait_designer.planners.furuta.twin import on_twin, robot_zmp
 from gait_designer.planners.furuta.walk_assembly import PhaseMotion, WalkJoints, assemble, label_double, reach_warnings
 from gait_designer.planners.furuta.walk_timing import smoothstep, turning_yaws
-from gait_designer.robots.zmp import multibody_zmp
 
 if TYPE_CHECKING:
     from gait_designer.robots import Robot
@@ -182,13 +181,14 @@ def run(robot: Robot, params: dict[str, Any], ctx: PlanContext) -> Motion:
 
 
 def _correct(d: WalkDesign, walk: _WalkPass, sole_d: np.ndarray, toe_c: np.ndarray) -> tuple[float, float]:
-    """Compare a pass's multi-body ZMP (:func:`robots.zmp.multibody_zmp`) with its design: add the sole phases'
+    """Compare a pass's multi-body ZMP (:func:`robots.zmp.multibody_zmp`; on a twin the robot's own,
+    :func:`planners.furuta.twin.robot_zmp`) with its design: add the sole phases'
     deviation to their disturbance ``sole_d`` and the toe phases' sole-pitch change to ``toe_c`` (in place).
 
     Returns the largest deviation [m], and the largest in the toe phases."""
     base = np.concatenate([s.base for s in walk.motions])
     q = np.concatenate([s.q for s in walk.motions])
-    z = multibody_zmp(d.robot, base, q, d.dt)
+    z = robot_zmp(d.robot, base, q, d.dt)
     worst, edge = 0.0, 0.0
     for ii, target, centre, fwd in walk.targets:
         err = (z[ii] - centre) @ fwd - target

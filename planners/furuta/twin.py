@@ -31,7 +31,9 @@ onto the twin's sole centre would ask a straight leg for more length than
 it has), put there by the robot's own leg inverse kinematics
 (``robots.ik.leg_ik``: any axes, any order, any offsets), and the
 evaluation then computes the robot's own multi-body ZMP on the robot's own
-soles — what the twin's simplifications cost is measured there.
+soles — what the twin's simplifications cost is measured there.  A planner
+that corrects its walk on the multi-body ZMP (strategy IV's toe phases) reads
+the robot's own (:func:`robot_zmp`).
 """
 from __future__ import annotations
 
@@ -53,6 +55,7 @@ from gait_designer.robots.kinematics import frame_poses
 from gait_designer.robots.model import Leg
 from gait_designer.robots.rotations import matrix_yaw, quat_to_matrix
 from gait_designer.robots.urdf_legs import joint_roles, zero_pose
+from gait_designer.robots.zmp import multibody_zmp
 
 if TYPE_CHECKING:
     from gait_designer.robots import Robot
@@ -202,7 +205,9 @@ def twin(robot: Robot) -> Twin:
                                      stand_com_height=stand_com_height(robot), servos={}, servo_stiffness={},
                                      locked_joints=(), hold={}, sole_length=robot.sole_length - 2 * dx,
                                      sole_width=robot.sole_width - 2 * dy)
-    return Twin(robot=robot_twin, root_offset=offset, soles=soles)
+    out = Twin(robot=robot_twin, root_offset=offset, soles=soles)
+    _SOURCES[id(model)] = (model, robot, out)
+    return out
 
 
 def twin_of(robot: Robot) -> tuple[Robot, np.ndarray]:
@@ -211,27 +216,49 @@ def twin_of(robot: Robot) -> tuple[Robot, np.ndarray]:
     return t.robot, t.root_offset
 
 
+def _on_robot(base: np.ndarray, q: np.ndarray, robot: Robot, t: Twin) -> tuple[np.ndarray, np.ndarray, dict]:
+    """A twin's waist ``base (N, 7)`` and joints ``q (N, J)`` as the robot's, and the robot's soles (side → (R, p))."""
+    out = base.copy()
+    out[:, :3] += np.einsum("nij,j->ni", quat_to_matrix(base[:, 3:7]), t.root_offset)
+    Rs, ps = frame_poses(t.robot, [t.robot.legs[s].frame_id for s in SIDES], base, q)
+    q_robot = np.tile(robot.hold_q, (len(base), 1))
+    soles = {}
+    for k, side in enumerate(SIDES):
+        soles[side] = (Rs[:, k] @ t.soles[side].R, ps[:, k] + Rs[:, k] @ t.soles[side].p)
+        q_robot[:, list(robot.legs[side].columns)] = leg_ik(robot, side, out, soles[side][1], soles[side][0]).q
+    return out, q_robot, soles
+
+
 def retarget(motion: Motion, robot: Robot, t: Twin) -> Motion:
     """``motion`` planned on the twin ``t`` as a motion of ``robot``: the same waist and feet (module docstring).
 
     Each robot sole keeps its zero-pose place on its twin foot (:attr:`Twin.soles`), so its leg is exactly
     as stretched as the twin's; ``feet`` and ``footsteps`` become the robot's sole centres.
     """
-    base = motion.base.copy()
-    R = quat_to_matrix(base[:, 3:7])
-    base[:, :3] += np.einsum("nij,j->ni", R, t.root_offset)
-    Rs, ps = frame_poses(t.robot, [t.robot.legs[s].frame_id for s in SIDES], motion.base, motion.q)
-    q = np.tile(robot.hold_q, (motion.n, 1))
-    feet = {}
-    for k, side in enumerate(SIDES):
-        R_sole, p_sole = Rs[:, k] @ t.soles[side].R, ps[:, k] + Rs[:, k] @ t.soles[side].p
-        q[:, list(robot.legs[side].columns)] = leg_ik(robot, side, base, p_sole, R_sole).q
-        feet[side] = np.c_[p_sole, matrix_yaw(R_sole)]
+    base, q, soles = _on_robot(motion.base, motion.q, robot, t)
+    feet = {side: np.c_[p, matrix_yaw(R)] for side, (R, p) in soles.items()}
     steps = []
     for f in motion.footsteps:
         (dx, dy), c, s = t.soles[f.side].p[:2], np.cos(f.yaw), np.sin(f.yaw)
         steps.append(dataclasses.replace(f, x=f.x + c * dx - s * dy, y=f.y + s * dx + c * dy))
     return dataclasses.replace(motion, base=base, q=q, feet=feet, footsteps=steps)
+
+
+def robot_zmp(model_robot: Robot, base: np.ndarray, q: np.ndarray, dt: float) -> np.ndarray:
+    """The multi-body ZMP ``(N, 2)`` [m] of a walk planned on ``model_robot``, as the robot it stands for makes it.
+
+    For a twin, the robot's own (the walk retargeted, :func:`retarget`); else ``model_robot``'s.  The world
+    is the same for both, so the point can be compared with the twin's design.
+    """
+    entry = _SOURCES.get(id(model_robot.model))
+    if entry is None or entry[0] is not model_robot.model:
+        return multibody_zmp(model_robot, base, q, dt)
+    _, robot, t = entry
+    base_r, q_r, _ = _on_robot(base, q, robot, t)
+    return multibody_zmp(robot, base_r, q_r, dt)
+
+
+_SOURCES: dict[int, tuple[pin.Model, Robot, Twin]] = {}   # twin model id → (twin model, robot, twin)
 
 
 def on_twin(run: Callable[[Robot, dict[str, Any], Any], Motion]) -> Callable[[Robot, dict[str, Any], Any], Motion]:

@@ -55,11 +55,13 @@ default bound of 500 rad/s² is rarely reached.
 """
 from __future__ import annotations
 
+from collections.abc import Iterator, Sequence
 from typing import Any
 
 import numpy as np
 
 from gait_designer.planners.common.context import PlanContext
+from gait_designer.planners.common.default_search import scaled_param, searched, searched_defaults
 from gait_designer.planners.common.evaluate import support_leg
 from gait_designer.planners.common.footsteps import SIDES
 from gait_designer.planners.common.gait import Motion
@@ -102,9 +104,24 @@ STRAIGHT_PARAMS: tuple[Param, ...] = (
                "for a smooth index)"),
     Param("probe_radius", "Probe radius", 0.001, 0.0001, 0.01, 0.0001, "m",
           "radius of the circle of candidate COG moves around the current COG (Fig. 6)", scale="length"),
-    Param("height_smoothing", "Height smoothing", 0.1, 0.0, 1.0, 0.01, "s",
-          "time span of the smoothness term of Eq. 19 for the waist-height changes", scale="time"),
+    searched(Param("height_smoothing", "Height smoothing", 0.1, 0.0, 1.0, 0.01, "s",
+                   "time span of the smoothness term of Eq. 19 for the waist-height changes", scale="time"),
+             lambda robot: _DEFAULTS(robot),
+             "the size-scaled span, else the shortest of 1.5, 2 and 3 times it whose plan keeps the ZMP inside"),
 )
+
+SMOOTHING_FACTORS = (1.0, 1.5, 2.0, 3.0)   # height_smoothing candidates, times the size-scaled default
+
+
+def smoothing_candidates(robot: Robot, specs: Sequence[Param]) -> Iterator[dict[str, float]]:
+    """``height_smoothing`` settings to try (:mod:`planners.common.default_search`): the size-scaled span first.
+
+    On a robot four times the size of the shipped ones, the scaled 0.17 s lets the convergent calculation
+    diverge (ZMP error 456 mm after 14 iterations); 0.25 s converges to 3.7 mm."""
+    p = scaled_param(specs, "height_smoothing", robot)
+    step = float(p.step or 0.01)
+    for factor in SMOOTHING_FACTORS:
+        yield {"height_smoothing": min(float(p.max or 1.0), round(round(float(p.default) * factor / step) * step, 9))}
 
 
 def _params() -> tuple[Param, ...]:
@@ -245,6 +262,8 @@ def _comparison(robot: Robot, start: KurazumeStart, state: WalkState, control: H
     series = {"zmp_unrectified_x": plain.zmp[:, 0], "zmp_unrectified_y": plain.zmp[:, 1]}
     return info, series
 
+
+_DEFAULTS = searched_defaults("straight", smoothing_candidates, specs=lambda: PLANNER.params, run=lambda: PLANNER.run)
 
 PLANNER = Planner(
     name="straight",
