@@ -25,6 +25,7 @@ from collections.abc import Callable, Mapping
 from typing import TYPE_CHECKING, Any
 
 from gait_designer.planners.common.context import PlanContext, Progress
+from gait_designer.planners.common.default_search import searched_plan
 from gait_designer.planners.common.gait import Footprint, GaitPlan, Motion
 from gait_designer.planners.common.params import SHARED, Param, resolve
 from gait_designer.planners.common.planner import Planner
@@ -149,9 +150,13 @@ def plan(robot: Robot | str, planner: str | Planner, values: Mapping[str, Any] |
     if not isinstance(robot, Robot):
         robot = load_robot(robot)
     spec = planner if isinstance(planner, Planner) else get_planner(planner)
-    params = resolve(spec.params, values, robot=robot, planner=spec.name)
-    ctx = PlanContext(on_progress=on_progress, cancel=cancel)
     start = time.perf_counter()
+    params = resolve(spec.params, values, robot=robot, planner=spec.name)
+    reused = searched_plan(robot, spec.name, params)
+    if reused is not None:          # the search for the robot's defaults has just made this very plan
+        reused.metrics["plan_time_s"] = time.perf_counter() - start
+        return reused
+    ctx = PlanContext(on_progress=on_progress, cancel=cancel)
     motion = spec.run(robot, params, ctx)
     ctx.check()
     result = evaluate(robot, motion, planner=spec.name, params=params)

@@ -82,3 +82,24 @@ def test_every_planner_plans_cleanly_at_its_defaults_on_the_test_robots(variant_
     p = plan(robot, planner)
     assert p.metrics["zmp_margin_min_m"] >= 0.0
     assert clean_margin(robot, p) >= 0.0, (p.metrics["zmp_margin_min_m"], p.warnings[:2])
+
+
+def test_the_plan_the_search_accepted_is_the_plan_of_the_defaults(variant_robots):
+    """The first plan of a robot's defaults is the one the search made (not planned twice), and it is the plan a
+    fresh run makes: the same parameters, ZMP, joints and metrics."""
+    from gait_designer.planners.common import default_search
+
+    robot = variant_robots["scaled_x4"]
+    from gait_designer.planners.kurazume import straight
+
+    default_search._LAST.clear()
+    straight._DEFAULTS.cache_clear()
+    first = plan(robot, "straight")
+    assert not default_search._LAST                          # taken by the plan of the defaults
+    assert first.params["height_smoothing"] > 0.17          # the scaled 0.17 s diverges (smoothing_candidates)
+    again = plan(robot, "straight")
+    assert again.params == first.params
+    for name in ("zmp", "com", "q", "base"):
+        np.testing.assert_array_equal(getattr(again, name), getattr(first, name))
+    assert {k: v for k, v in again.metrics.items() if k != "plan_time_s"} == \
+        {k: v for k, v in first.metrics.items() if k != "plan_time_s"}

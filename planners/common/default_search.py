@@ -20,10 +20,13 @@ default, is *clean*: in every frame its multi-body ZMP is
 When none is clean the candidate with the largest margin is taken (the
 first when none plans).  The search runs once per robot model and planner
 (:func:`~planners.common.robot_cache.per_robot_model`); on the shipped
-robots the paper's setting is clean and it costs one plan.
+robots the paper's setting is clean and it costs one plan — which is not
+made twice: the plan the search accepted is handed to the first plan of the
+robot's defaults (:func:`searched_plan`).
 """
 from __future__ import annotations
 
+import copy
 import dataclasses
 from collections.abc import Callable, Iterable, Sequence
 from typing import TYPE_CHECKING, Any
@@ -71,10 +74,12 @@ def first_clean(robot: Robot, candidates: Iterable[Candidate], *, planner: str, 
         try:
             params = resolve(specs, cand, robot=robot, planner=planner)
             motion = run(robot, params, PlanContext())
-            score = clean_margin(robot, evaluate(robot, motion, planner=planner, params=params))
+            result = evaluate(robot, motion, planner=planner, params=params)
+            score = clean_margin(robot, result)
         except PlannerError:
             continue
         if score >= 0.0:
+            _LAST[(planner, id(robot.model))] = (robot.model, params, result)
             return cand
         if best is None or score > best[0]:
             best = (score, cand)
@@ -114,3 +119,16 @@ def period_candidates(p: Param, *, span: float = 2.5) -> list[float]:
     stride = 2 * float(p.step or 0.05)
     top = min(float(p.default) * span, float(p.max if p.max is not None else np.inf))
     return [round(float(p.default) + stride * k, 9) for k in range(int((top - float(p.default)) / stride + 1e-9) + 1)]
+
+
+_LAST: dict[tuple[str, int], tuple[object, dict[str, Any], GaitPlan]] = {}   # the accepted plans, kept for reuse
+
+
+def searched_plan(robot: Robot, planner: str, params: dict[str, Any]) -> GaitPlan | None:
+    """A copy of the plan the search accepted for ``robot`` when ``params`` are exactly its (the plan of a robot's
+    defaults need not be made twice), else None."""
+    entry = _LAST.get((planner, id(robot.model)))
+    if entry is None or entry[0] is not robot.model or entry[1] != params:
+        return None
+    _LAST.pop((planner, id(robot.model)))
+    return copy.deepcopy(entry[2])
