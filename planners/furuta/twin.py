@@ -60,6 +60,9 @@ from gait_designer.robots.zmp import multibody_zmp
 if TYPE_CHECKING:
     from gait_designer.robots import Robot
 
+#: numeric leg IK steps per frame when retargeting: a reachable pose converges in under 20 (Unitree G1's legs);
+#: a pose out of reach only creeps on (0.02° in steps 30–80), at twice the cost of the whole walk
+RETARGET_IK_STEPS = 30
 ROLE_AXES = {"yaw": (pin.JointModelRZ, 2), "roll": (pin.JointModelRX, 0), "pitch": (pin.JointModelRY, 1)}
 
 
@@ -225,7 +228,8 @@ def _on_robot(base: np.ndarray, q: np.ndarray, robot: Robot, t: Twin) -> tuple[n
     soles = {}
     for k, side in enumerate(SIDES):
         soles[side] = (Rs[:, k] @ t.soles[side].R, ps[:, k] + Rs[:, k] @ t.soles[side].p)
-        q_robot[:, list(robot.legs[side].columns)] = leg_ik(robot, side, out, soles[side][1], soles[side][0]).q
+        q_robot[:, list(robot.legs[side].columns)] = leg_ik(robot, side, out, soles[side][1], soles[side][0],
+                                                            max_iter=RETARGET_IK_STEPS).q
     return out, q_robot, soles
 
 
