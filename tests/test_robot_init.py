@@ -244,18 +244,18 @@ def test_planners_lists_the_ranges_for_a_robot(folders, capsys):
 
 
 def test_the_twin_keeps_the_mass_distribution_and_the_shipped_robots_need_none(folders):
-    from gait_designer.planners.furuta.twin import needs_twin, twin_of
+    from gait_designer.planners.furuta.twin import needs_twin, twin
     from gait_designer.robots.kinematics import center_of_mass
 
     zero = np.array([[0, 0, 0, 1, 0, 0, 0.0]])
     for variant in ("renamed_negated", "torso_root", "roll_before_pitch", "arms_head"):
         robot = load_robot(folders[variant])
         assert needs_twin(robot) == (variant != "arms_head"), variant
-        twin, offset = twin_of(robot)
-        assert not needs_twin(twin) and twin.mass == pytest.approx(robot.mass, rel=1e-12)
+        t = twin(robot)
+        assert not needs_twin(t.robot) and t.robot.mass == pytest.approx(robot.mass, rel=1e-12)
         com_robot = center_of_mass(robot, zero, np.zeros((1, robot.dof)))[0]
-        com_twin = center_of_mass(twin, zero, np.zeros((1, twin.dof)))[0]
-        assert np.allclose(com_twin - offset, com_robot, atol=1e-12), variant   # offset: robot root in twin frame
+        com_twin = center_of_mass(t.robot, zero, np.zeros((1, t.robot.dof)))[0]
+        assert np.allclose(com_twin - t.root_offset, com_robot, atol=1e-12), variant   # robot root in twin frame
     assert not any(needs_twin(load_robot(name)) for name in SHIPPED_ROBOTS)
 
 

@@ -79,7 +79,7 @@ def first_clean(robot: Robot, candidates: Iterable[Candidate], *, planner: str, 
         except PlannerError:
             continue
         if score >= 0.0:
-            _LAST[(planner, id(robot.model))] = (robot.model, params, result)
+            _LAST[planner] = (robot.model, params, result)
             return cand
         if best is None or score > best[0]:
             best = (score, cand)
@@ -121,14 +121,14 @@ def period_candidates(p: Param, *, span: float = 2.5) -> list[float]:
     return [round(float(p.default) + stride * k, 9) for k in range(int((top - float(p.default)) / stride + 1e-9) + 1)]
 
 
-_LAST: dict[tuple[str, int], tuple[object, dict[str, Any], GaitPlan]] = {}   # the accepted plans, kept for reuse
+_LAST: dict[str, tuple[object, dict[str, Any], GaitPlan]] = {}   # planner → the plan its last search accepted
 
 
 def searched_plan(robot: Robot, planner: str, params: dict[str, Any]) -> GaitPlan | None:
-    """A copy of the plan the search accepted for ``robot`` when ``params`` are exactly its (the plan of a robot's
-    defaults need not be made twice), else None."""
-    entry = _LAST.get((planner, id(robot.model)))
+    """A copy of the plan ``planner``'s last search accepted, when it was for ``robot`` with exactly ``params``
+    (the plan of a robot's defaults need not be made twice), else None."""
+    entry = _LAST.get(planner)
     if entry is None or entry[0] is not robot.model or entry[1] != params:
         return None
-    _LAST.pop((planner, id(robot.model)))
+    del _LAST[planner]
     return copy.deepcopy(entry[2])

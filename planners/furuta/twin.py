@@ -63,6 +63,7 @@ if TYPE_CHECKING:
 #: numeric leg IK steps per frame when retargeting: a reachable pose converges in under 20 (Unitree G1's legs);
 #: a pose out of reach only creeps on (0.02° in steps 30–80), at twice the cost of the whole walk
 RETARGET_IK_STEPS = 30
+TWIN_CACHE = 16            # twins kept (and the robots they stand for, for robot_zmp)
 ROLE_AXES = {"yaw": (pin.JointModelRZ, 2), "roll": (pin.JointModelRX, 0), "pitch": (pin.JointModelRY, 1)}
 
 
@@ -187,7 +188,7 @@ class Twin:
     soles: dict[str, SolePose]
 
 
-@per_robot_model(maxsize=16)
+@per_robot_model(maxsize=TWIN_CACHE)
 def twin(robot: Robot) -> Twin:
     """The :class:`Twin` of ``robot`` (cached per robot model).
 
@@ -209,14 +210,11 @@ def twin(robot: Robot) -> Twin:
                                      locked_joints=(), hold={}, sole_length=robot.sole_length - 2 * dx,
                                      sole_width=robot.sole_width - 2 * dy)
     out = Twin(robot=robot_twin, root_offset=offset, soles=soles)
+    if len(_SOURCES) > TWIN_CACHE:     # emptied with the twins, so every cached twin finds its robot
+        _SOURCES.clear()
+        twin.cache_clear()  # type: ignore[attr-defined]
     _SOURCES[id(model)] = (model, robot, out)
     return out
-
-
-def twin_of(robot: Robot) -> tuple[Robot, np.ndarray]:
-    """The conventional twin of ``robot`` and the robot's root origin in the twin's root frame [m] (cached)."""
-    t = twin(robot)
-    return t.robot, t.root_offset
 
 
 def _on_robot(base: np.ndarray, q: np.ndarray, robot: Robot, t: Twin) -> tuple[np.ndarray, np.ndarray, dict]:

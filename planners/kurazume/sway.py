@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from gait_designer.planners.common.context import PlanContext
+from gait_designer.planners.common.default_search import period_candidates
 from gait_designer.planners.common.footsteps import Footsteps, footsteps_from_params
 from gait_designer.planners.common.gait import Motion
 from gait_designer.planners.common.params import SHARED, Param, scaled, shared, size_factor
@@ -63,10 +64,8 @@ def _default_step_period(robot: Robot) -> float:
     """
     k = size_factor(robot)
     period = scaled(SHARED["step_period"], k)
-    stride = 2 * float(period.step)
-    candidates = float(period.default) + stride * np.arange(int(period.default * (PERIOD_SEARCH_SPAN - 1) / stride) + 1)
     found = sole_keeping_period(
-        candidates[candidates <= float(period.max)], com_height=stand_com_height(robot),
+        np.array(period_candidates(period, span=PERIOD_SEARCH_SPAN)), com_height=stand_com_height(robot),
         step_length=float(scaled(SHARED["step_length"], k).default),
         double_support_ratio=float(SHARED["double_support_ratio"].default), tread=robot.tread,
         sole=(robot.sole_length, robot.sole_width), n_steps=int(SHARED["n_steps"].default), margin=DEFAULT_MARGIN)
