@@ -18,6 +18,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from gait_designer.app.cli_explore import add_explore_parsers, cmd_sweep, cmd_tune
 from gait_designer.app.cli_robot import add_robot_parser, cmd_robot
 from gait_designer.app.cli_simulate import EXIT_FALLS as EXIT_FALLS  # re-exported: exit status 4
 from gait_designer.app.cli_simulate import add_compensation_arg, add_sim_args
@@ -79,6 +80,7 @@ def build_parser() -> argparse.ArgumentParser:
     _plan_args(replay)
     replay.add_argument("--out", type=Path, required=True)
     add_robot_parser(sub)
+    add_explore_parsers(sub, _plan_args)
     return parser
 
 
@@ -332,6 +334,8 @@ _COMMANDS = {
     "serve": _cmd_serve, "robots": _cmd_robots, "planners": _cmd_planners,
     "plan": _cmd_plan, "export": _cmd_export, "replay": _cmd_replay, "simulate": _cmd_simulate,
     "robot": cmd_robot,
+    "sweep": lambda args: cmd_sweep(args, _request, UsageError, _check_out),
+    "tune": lambda args: cmd_tune(args, _request, UsageError, _check_out),
 }
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
+from gait_designer.app.class_board import ClassBoard
 from gait_designer.app.playback import Ticker
 from gait_designer.app.robot_catalog import RobotCatalog
 from gait_designer.app.sim_jobs import SimulationPool
@@ -20,7 +21,8 @@ class SessionContext:
     ``help_topics``: help pages by title; ``pool``: the planning pool all
     sessions share; ``ticker``: the playback clock thread; ``connected(key)``:
     whether the browser tab with client id ``key`` is still connected;
-    ``simulator``: the physics-check worker all sessions share (None: no checks).
+    ``simulator``: the physics-check worker all sessions share (None: no checks);
+    ``board``: the class board of tuned designs, shown in ``--shared`` mode (None: not shown).
     """
 
     robots: RobotCatalog
@@ -31,3 +33,4 @@ class SessionContext:
     ticker: Ticker
     connected: Callable[[int], bool]
     simulator: SimulationPool | None = None
+    board: ClassBoard | None = None

@@ -23,6 +23,14 @@ class ReplayError(AppError):
     """A replay cannot be written (a plan that does not fit the robot, a bad frame rate)."""
 
 
+class ExploreError(AppError):
+    """A sweep or a tuning request is malformed (an unknown key, an empty or inverted range, too many points)."""
+
+
+class ClusterError(ExploreError):
+    """The distributed cluster named by ``--cluster`` cannot be reached or used."""
+
+
 class ExportViolationError(Exception):
     """The joint table breaks a servo's angle, range or speed limit.
 

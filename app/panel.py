@@ -100,6 +100,7 @@ class Panel:
             self.compare = gui.add_markdown("*Nothing pinned.*")
         with tabs.add_tab("Export", icon=viser.Icon.FILE_EXPORT):
             self._build_export()
+        self.explore_tab = tabs.add_tab("Explore", icon=viser.Icon.COMPASS)     # filled by app.explore_view
         with tabs.add_tab("Help", icon=viser.Icon.HELP):
             topics = tuple(self._help) or ("Help",)
             self.help_topic = gui.add_dropdown("Topic", topics, initial_value=topics[0])

@@ -25,6 +25,7 @@ import viser
 
 from gait_designer import planners
 from gait_designer.app.camera import camera_pose
+from gait_designer.app.class_board import ClassBoard
 from gait_designer.app.context import SessionContext
 from gait_designer.app.playback import Ticker
 from gait_designer.app.resources import builtin_presets, help_topics
@@ -62,7 +63,8 @@ class DesignerServer:
         presets = {name: p for name, p in builtin_presets().items() if p.planner in self.planners}
         self.context = SessionContext(robots=self.robots, planners=self.planners, presets=MappingProxyType(presets),
                                       help_topics=MappingProxyType(help_topics()), pool=self.pool, ticker=self.ticker,
-                                      connected=self._connected, simulator=self.simulator)
+                                      connected=self._connected, simulator=self.simulator,
+                                      board=ClassBoard() if self.shared else None)
         self.sessions: dict[int, Session] = {}
         self._gone: set[int] = set()
         self._sessions_lock = threading.Lock()

@@ -36,6 +36,8 @@ from gait_designer.app import param_values as pvals
 from gait_designer.app import presets as preset_io
 from gait_designer.app.context import SessionContext
 from gait_designer.app.errors import describe_error
+from gait_designer.app.explore_control import ExploreControl, ExploreHost
+from gait_designer.app.explore_view import ExploreView
 from gait_designer.app.notices import Notices
 from gait_designer.app.panel import Panel, PanelIntents
 from gait_designer.app.plan_check import display_problem
@@ -97,6 +99,10 @@ class Session:
             self.sim = SimControl(self._lock, target, self.robot, self.panel, context.simulator, key, self._gone,
                                   lambda: self.playback.time)
             self.panel.connect(self._intents())
+            with self.panel.explore_tab:
+                view = ExploreView(target.gui, shared=context.board is not None)
+            self.explore = ExploreControl(self._lock, view, self._explore_host(), context.pool, key, context.board)
+            self.explore.show_planner()
             if caps is not None:
                 caps[component_uuid(self.panel.robot_files.upload)] = MAX_UPLOAD_BYTES
             self._frame_camera()
@@ -122,6 +128,11 @@ class Session:
             add_robot=lambda name, content, client: session_robots.add_robot(self, name, content, client),
             apply_robot_toml=lambda text, client: session_robots.apply_robot_toml(self, text, client),
             download_robot_toml=lambda client: session_robots.download_robot_toml(self, client))
+
+    def _explore_host(self) -> ExploreHost:
+        return ExploreHost(robot_label=lambda: self.robot_label, robot=lambda: self.robot, planner=lambda: self.spec,
+                           values=self.panel.param_values, load=self.load_design,
+                           notify=lambda title, body: self.notify(title, body, color="yellow"))
 
     # -- internals -----------------------------------------------------------
     def _summary(self) -> str:
@@ -246,6 +257,7 @@ class Session:
             self.panel.show_planner(name)
             self.panel.show_params(spec.params_for(self.robot), new)
             self.panel.show_summary(self._summary())
+            self.explore.show_planner()
         if replan:
             self.request_plan()
 
@@ -384,6 +396,18 @@ class Session:
             self.notify("Preset loaded with a change", note, color="yellow", client=client)
         self.request_plan()
 
+    def load_design(self, robot_label: str, planner: str, values: dict, title: str) -> None:
+        """Show a design found in the Explore tab (its robot, planner and values) and plan it."""
+        with self._lock:
+            if robot_label != self.robot_label:
+                self.select_robot(robot_label, replan=False)
+            if planner != self.planner_name:
+                self.select_planner(planner, replan=False, values=values)
+            else:
+                self.panel.show_param_values(values)
+            self.panel.show_preset_info(f"Loaded **{title}**.")
+        self.request_plan()
+
     # -- physics check -------------------------------------------------------------
     def simulate(self) -> int:
         """Check the plan on screen in physics, as the Export tab's table (rate, compensation); returns its number."""
@@ -441,6 +465,7 @@ class Session:
             self.closed = True
         self.sequencer.wake()
         self.sim.close()
+        self.explore.close()
         self.context.pool.forget(self.key)
         self.context.ticker.remove(self.key)
         self.tab_robots.close()

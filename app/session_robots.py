@@ -57,6 +57,7 @@ def switch_robot(s: Any, label: str, robot: Robot) -> None:
     s.panel.show_robot(label, robot)
     s.panel.robot_files.show(s.tab_robots.entry(label))
     s.panel.show_summary(s._summary())
+    s.explore.show_planner()
     s._camera_pending = True
     s._frame_camera()
 

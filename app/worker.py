@@ -7,6 +7,8 @@ Rules (each session is one ``key``):
 * a key runs on at most one worker at a time, and keys take turns in the
   order they asked (round robin), so one busy tab cannot starve the rest;
 * at most ``workers`` plans run at once (default: the number of cores, at most 2);
+* background requests (:meth:`PlanningPool.submit_background`: the points of
+  a tab's Explore sweep or search) run only when no tab's own request waits;
 * a request superseded while running is cancelled through the planner's
   ``cancel`` event if it is in its iterative stage (or has run longer than
   ``patience`` seconds); otherwise it finishes, its result is still shown
@@ -61,6 +63,7 @@ class PlanRequest:
     on_progress: ProgressCallback | None = None
     on_error: ErrorCallback | None = None
     quick_first: bool = True
+    stream: bool = True          # relay progress and intermediate plans (False: only the finished plan)
 
 
 @dataclass
@@ -90,6 +93,7 @@ class PlanningPool:
             if self.processes else []
         self._cond = threading.Condition()
         self._queue: LatestPerKey[PlanRequest] = LatestPerKey()
+        self._background: LatestPerKey[PlanRequest] = LatestPerKey()
         self._refine: collections.OrderedDict[Hashable, _Job] = collections.OrderedDict()
         self._running: dict[Hashable, _Job] = {}
         self._stopping = False
@@ -119,10 +123,20 @@ class PlanningPool:
                 self._queue.take_turn(key)
             self._cond.notify()
 
+    def submit_background(self, key: Hashable, request: PlanRequest) -> None:
+        """Queue ``request`` for ``key`` behind every foreground request (it runs when no tab's own plan waits);
+        a newer background request of ``key`` replaces its pending one."""
+        with self._cond:
+            if self._stopping:
+                return
+            self._background.put(key, request)
+            self._cond.notify()
+
     def forget(self, key: Hashable) -> None:
         """Drop ``key``'s pending request and cancel its running one (a tab that closed)."""
         with self._cond:
             self._queue.remove(key)
+            self._background.remove(key)
             self._refine.pop(key, None)
             job = self._running.get(key)
             if job is not None:
@@ -132,17 +146,18 @@ class PlanningPool:
     def busy(self, key: Hashable) -> bool:
         """Whether ``key`` has a request waiting or running."""
         with self._cond:
-            return key in self._queue or key in self._running or key in self._refine
+            return key in self._queue or key in self._running or key in self._refine or key in self._background
 
     def idle(self) -> bool:
         with self._cond:
-            return not self._queue and not self._running and not self._refine
+            return not self._queue and not self._running and not self._refine and not self._background
 
     def shutdown(self, timeout: float = 5.0) -> None:
         """Cancel everything and stop the workers."""
         with self._cond:
             self._stopping = True
             self._queue.clear()
+            self._background.clear()
             self._refine.clear()
             for job in self._running.values():
                 job.cancel.set()
@@ -156,7 +171,8 @@ class PlanningPool:
 
     # -- workers -----------------------------------------------------------
     def _next(self) -> _Job | None:
-        """The next job: a new request (round robin over keys), else a queued second stage. Holds the lock."""
+        """The next job: a new request (round robin over keys), else a queued second stage, else a background
+        request whose key is not running. Holds the lock."""
         nxt = self._queue.pop_next()
         if nxt is not None:
             return _Job(*nxt, started=time.monotonic())
@@ -164,7 +180,11 @@ class PlanningPool:
             key, job = self._refine.popitem(last=False)
             job.started = time.monotonic()
             return job
-        return None
+        nxt = self._background.pop_next()
+        if nxt is not None and nxt[0] in self._running:       # one background plan per key at a time
+            self._background.put(*nxt)
+            nxt = None
+        return _Job(*nxt, started=time.monotonic()) if nxt is not None else None
 
     def _loop(self, child: PlannerProcess | None) -> None:
         while True:
@@ -236,7 +256,7 @@ class PlanningPool:
                             return
                 else:
                     job.stage = "quick"       # single stage: allowed to finish unless it runs long
-            result = self._plan(job, spec, req.values, stream=True, child=child)
+            result = self._plan(job, spec, req.values, stream=req.stream, child=child)
             self.completed += 1
             safe_call(req.on_result, result, True, req.seq)
         except PlanCancelled:

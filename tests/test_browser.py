@@ -12,6 +12,7 @@ import re
 import time
 
 import pytest
+from conftest import wait_until
 
 pytestmark = pytest.mark.browser
 
@@ -296,3 +297,36 @@ def test_a_zipped_robot_folder_uploads_walks_and_stays_in_its_tab(page, browser,
         mine.wait_idle(60)
     finally:
         second.close()
+
+
+def test_explore_fills_a_heat_map_that_reads_on_hover_and_loads_on_click(browser, designer):
+    page = open_tab(browser, designer)
+    try:
+        session = max(designer.sessions.items())[1]            # the newest tab's session
+        page.get_by_role("tab", name="Explore").click()
+        view = session.explore.view
+        view.x.points.value = 3                                 # a 3 x 3 grid: nine plans
+        view.y.points.value = 3
+        page.get_by_role("button", name="Run sweep").click()
+        page.wait_for_function("() => document.querySelectorAll('td[data-cell]').length === 9", timeout=30000)
+        page.wait_for_function("() => [...document.querySelectorAll('td[data-cell]')].every(td => "
+                               "td.textContent.length > 0)", timeout=120000)
+        job = session.explore.last
+        assert job is not None and len(job.rows) == 9
+        cell = page.locator("td[data-cell='5']")
+        title = cell.get_attribute("title")                     # the browser's tooltip: what hover reads
+        point = job.points[5]
+        assert f"step_length = {point['step_length']:.4g} m" in title
+        assert f"step_period = {point['step_period']:.4g} s" in title and "zmp_margin_min_m = " in title
+        cell.hover()
+        cell.click()
+        wait_until(lambda: abs(session.panel.param_values()["step_length"] - point["step_length"]) < 1e-9, 20)
+        assert session.panel.param_values()["step_period"] == pytest.approx(point["step_period"])
+        wait_until(lambda: session.plan is not None
+                   and session.plan.params["step_length"] == pytest.approx(point["step_length"]), 60)
+        view.y.key.value = "(none)"                             # one parameter: a line plot
+        page.get_by_role("button", name="Run sweep").click()
+        page.wait_for_function("() => document.querySelectorAll('svg[data-chart] circle[data-cell], "
+                               "svg[data-chart] text[data-cell]').length === 3", timeout=60000)
+    finally:
+        page.close()

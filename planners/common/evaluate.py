@@ -188,6 +188,17 @@ def _energies(tau: np.ndarray, qdot: np.ndarray, dt: float, k_m: np.ndarray, cyc
     }
 
 
+def stall_torque_ratio_max(robot: Robot, tau: np.ndarray) -> float | None:
+    """max over frames and servos of |τ_j| / τ_stall,j: the largest share of a servo's stall torque the walk asks
+    (``tau`` (N, J) [N m]); None when no joint has a servo with a stall torque."""
+    cols = [(robot.column(j), s.stall_torque_Nm) for j, s in robot.servos.items()
+            if j in robot.joint_names and s.stall_torque_Nm > 0]
+    if not cols or not len(tau):
+        return None
+    idx, stall = np.array([c for c, _ in cols]), np.array([s for _, s in cols], dtype=float)
+    return float((np.abs(tau[:, idx]) / stall).max())
+
+
 def evaluate(robot: Robot, motion: Motion, *, planner: str, params: dict[str, Any]) -> GaitPlan:
     """The :class:`GaitPlan` of ``motion`` with every metric of the CONTRACT (``plan_time_s`` is left to the caller).
 
@@ -237,6 +248,7 @@ def evaluate(robot: Robot, motion: Motion, *, planner: str, params: dict[str, An
         "knee_angle_max_deg": float(knee_sup.max()),
         "knee_torque_rms_Nm": float(np.sqrt(np.mean(tau_sup ** 2))),
         **_energies(tau, qdot, dt, k_m, cyc),
+        "stall_torque_ratio_max": stall_torque_ratio_max(robot, tau),
         "waist_height_range_m": float(base[:, 2].max() - base[:, 2].min()),
         "joint_speed_max_rad_s": float(speed.max()),
         "iterations_run": motion.iterations_run,
