@@ -35,6 +35,8 @@ from gait_designer.planners.errors import PlannerError
 from gait_designer.robots import Robot
 
 REDRAW_S = 0.25            # [s] at most this often the chart is redrawn while a sweep runs
+X_PREFERRED = ("step_length", "final_state", "sway_width", "step_period")     # what a user sweeps first
+Y_PREFERRED = ("step_period", "sigma", "lateral_lean", "double_support_ratio")
 _JOBS = itertools.count(1)
 
 
@@ -102,12 +104,12 @@ class ExploreControl:
 
     # -- the planner on screen ---------------------------------------------------------------------
     def show_planner(self) -> None:
-        """Offer the current planner's parameters (X: step length where it has one; Y: step period)."""
+        """Offer the current planner's parameters (X and Y: the first of ``X_PREFERRED`` / ``Y_PREFERRED`` it has)."""
         with self._lock:
             self.stop("the planner or the robot changed")
             params = self.host.planner().params_for(self.host.robot())
-            self.view.x.show_params(params, "step_length")
-            self.view.y.show_params(params, "step_period")
+            self.view.x.show_params(params, X_PREFERRED)
+            self.view.y.show_params(params, [k for k in Y_PREFERRED if k != self.view.x.key.value])
             self._range(self.view.x)
             self._range(self.view.y)
 

@@ -51,11 +51,12 @@ class AxisInputs:
         self.high = gui.add_number(f"{name} to", 1.0, step=1e-4)
         self.points = gui.add_slider(f"{name} points", min=2, max=MAX_AXIS_POINTS, step=1, initial_value=7)
 
-    def show_params(self, params: Sequence[Param], initial: str) -> None:
+    def show_params(self, params: Sequence[Param], prefer: Sequence[str]) -> None:
+        """Offer ``params``; select the first of ``prefer`` the planner has (else the first parameter)."""
         names = tuple(p.name for p in params)
         options = ((NONE,) if self.optional else ()) + names
         self.key.options = options
-        self.key.value = initial if initial in options else options[0]
+        self.key.value = next((k for k in prefer if k in options), options[0])
 
     def show_range(self, p: Param | None, value: Any) -> None:
         """A range around ``value`` inside the parameter's limits (choices: every one, the range is unused)."""

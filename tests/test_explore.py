@@ -242,3 +242,18 @@ def test_the_stall_torque_ratio_bounds_each_knee_servos_own_share():
         share = float(p.series[f"knee_torque_{side}_Nm"].max()) / robot.servos[knee].stall_torque_Nm
         assert share <= ratio + 1e-12
     assert 0 < ratio < 5 and math.isfinite(ratio)
+
+
+def test_a_simulated_sweep_carries_the_physics_checks_verdict(tmp_path):
+    from gait_designer.app.physics_check import check_in_physics
+
+    out = tmp_path / "sim.csv"
+    assert main(["sweep", "--robot", "mk3", "--planner", "sway", *QUICK, "--vary", "step_length=0.02,0.04",
+                 "--simulate", "--workers", "2", "--out", str(out)]) == 0
+    df = pd.read_csv(out)
+    assert {"sim_walked", "sim_distance_ratio", "sim_cop_zmp_rms_m", "sim_peak_torque_ratio_max"} <= set(df.columns)
+    robot = load_robot("mk3")
+    check = check_in_physics(robot, plan(robot, "sway", {"n_steps": 4, "iterations": 3, "step_length": 0.04}))
+    sim = check.to_json()
+    assert bool(df["sim_walked"][1]) == sim["walked"]
+    assert df["sim_distance_ratio"][1] == pytest.approx(sim["distance_ratio"], abs=2e-3)
