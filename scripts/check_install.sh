@@ -62,7 +62,7 @@ expect_status 0 "$GD" simulate --robot mk3 --planner sway --set n_steps=4 --out 
 expect_status 0 "$GD" sweep --robot mk3 --planner sway --set n_steps=4 --set iterations=2 \
   --vary step_length=0.02:0.04:2 --vary step_period=0.6,0.8 --workers 1 --out sweep.parquet
 "$VPY" -c 'import pyarrow.parquet as pq,sys; t=pq.read_table(sys.argv[1]); assert t.num_rows == 4, t' sweep.parquet
-expect_status 0 "$GD" tune --robot mk3 --planner sway --set n_steps=4 --set iterations=2 --maximize step_length \
+expect_status 0 "$GD" tune --robot mk3 --planner sway --set n_steps=4 --maximize step_length \
   --subject-to 'zmp_margin_min_m>=0.003' --vary step_length=0.02:0.06 --budget 4 --workers 1 --out tuned.json
 expect_status 0 "$GD" plan --preset tuned.json --out tuned_plan.json
 
