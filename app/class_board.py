@@ -7,6 +7,7 @@ showing it) when it changes.  It holds numbers and names only, never files.
 """
 from __future__ import annotations
 
+import dataclasses
 import threading
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -28,7 +29,7 @@ class BoardEntry:
     value: float | None
     varied: Mapping[str, Any] = field(default_factory=dict)
     params: Mapping[str, Any] = field(default_factory=dict)
-    constraints: tuple[str, ...] = ()
+    number: int = 0                   # given by the board: 1, 2, 3 … in the order posted, never reused
 
 
 class ClassBoard:
@@ -37,10 +38,14 @@ class ClassBoard:
     def __init__(self) -> None:
         self._lock = threading.Lock()
         self._entries: list[BoardEntry] = []
+        self._posted = 0
         self._listeners: dict[Any, Callable[[], None]] = {}
 
-    def post(self, entry: BoardEntry) -> None:
+    def post(self, entry: BoardEntry) -> BoardEntry:
+        """Add ``entry`` (numbered by the board) and tell the listeners; returns the numbered entry."""
         with self._lock:
+            self._posted += 1
+            entry = dataclasses.replace(entry, number=self._posted)
             self._entries = [*self._entries, entry][-MAX_ENTRIES:]
             listeners = list(self._listeners.values())
         for fn in listeners:
@@ -48,15 +53,19 @@ class ClassBoard:
                 fn()
             except Exception:  # a closing tab's view must not stop the others from hearing
                 pass
+        return entry
 
     def entries(self) -> list[BoardEntry]:
+        """The entries, oldest first."""
         with self._lock:
             return list(self._entries)
 
     def listen(self, key: Any, fn: Callable[[], None]) -> None:
+        """Call ``fn()`` after every post (a session's view, under ``key``)."""
         with self._lock:
             self._listeners[key] = fn
 
     def forget(self, key: Any) -> None:
+        """Stop calling the listener of ``key`` (its tab closed)."""
         with self._lock:
             self._listeners.pop(key, None)

@@ -110,12 +110,14 @@ def _runner(args: argparse.Namespace, robot: Any):
     return LocalRunner(args.workers), local_source(robot)
 
 
-def _robot_files(robot: Any) -> dict[str, bytes]:
+def _fingerprint_files(robot: Any) -> dict[str, bytes]:
+    """The robot's files a sweep's results depend on (its robot.toml and URDF), for the checkpoint's key."""
     return {"robot.toml": robot.toml_path.read_bytes(), "urdf": robot.urdf_path.read_bytes()}
 
 
 def cmd_sweep(args: argparse.Namespace, request: Request, usage_error: type[Exception],
               check_out: Callable[[Path], None]) -> int:
+    """``gait-designer sweep``: every point planned into the table ``--out`` (module docstring); exit status."""
     from gait_designer.app.explore.checkpoint import checkpoint_path
     from gait_designer.app.explore.progress import Progress
     from gait_designer.app.explore.rows import columns_of
@@ -135,7 +137,7 @@ def cmd_sweep(args: argparse.Namespace, request: Request, usage_error: type[Exce
                      sampling=args.sampling, seed=args.seed, simulate=args.simulate,
                      rate_hz=DEFAULT_RATE_HZ if args.rate is None else float(args.rate),
                      compensation=args.compensation)
-    fingerprint = spec.fingerprint(_robot_files(robot))
+    fingerprint = spec.fingerprint(_fingerprint_files(robot))
     ckpt = checkpoint_path(args.out)
     progress: Progress | None = None
     try:
@@ -164,6 +166,8 @@ def cmd_sweep(args: argparse.Namespace, request: Request, usage_error: type[Exce
 
 def cmd_tune(args: argparse.Namespace, request: Request, usage_error: type[Exception],
              check_out: Callable[[Path], None]) -> int:
+    """``gait-designer tune``: the best design as a preset and the trade-off table; exit status (5: none met the
+    constraints)."""
     from gait_designer.app.explore.progress import Progress
     from gait_designer.app.explore.tune import MAX_BUDGET, TuneSpec, run_tune
     from gait_designer.planners import get_planner
@@ -174,7 +178,7 @@ def cmd_tune(args: argparse.Namespace, request: Request, usage_error: type[Excep
     check_out(table)
     from gait_designer.app.explore.table import table_format
 
-    table_format(table)
+    table_format(table, "--table")
     if not 1 <= args.budget <= MAX_BUDGET:
         raise usage_error(f"--budget {args.budget}: expected 1 to {MAX_BUDGET} trials")
     if args.batch < 1:

@@ -99,7 +99,7 @@ def _pick(cell_id: str, index: int) -> str:
 
 def _title(axes: Sequence[tuple[str, str]], point: Mapping[str, Any], row: Mapping[str, Any] | None,
            metric: str) -> str:
-    where = ", ".join(f"{key} = {_value(point[key])}{(' ' + unit) if unit else ''}" for key, unit in axes)
+    where = ", ".join(f"{key} = {value_text(point[key])}{(' ' + unit) if unit else ''}" for key, unit in axes)
     if row is None:
         return f"{where}: planning…"
     if row.get("error"):
@@ -110,7 +110,8 @@ def _title(axes: Sequence[tuple[str, str]], point: Mapping[str, Any], row: Mappi
     return f"{where}: {outside}{metric} = {metric_text(metric, row.get(metric))}, warnings {row.get('warnings', 0)}"
 
 
-def _value(v: Any) -> str:
+def value_text(v: Any) -> str:
+    """A parameter's value for people: four significant digits for a number, a choice as it is."""
     return f"{v:.4g}" if isinstance(v, float) else str(v)
 
 
@@ -127,11 +128,11 @@ def heat_map(*, axes, values, points, rows, metric: str, cell_id: str) -> str:
     """A table: columns are the first axis, rows the second (largest at the top)."""
     t = _scale(metric, rows)
     nx, ny = len(values[0]), len(values[1])
-    head = "".join(f"<th style='font-weight:400;padding:0 2px'>{html.escape(_value(v))}</th>" for v in values[0])
+    head = "".join(f"<th style='font-weight:400;padding:0 2px'>{html.escape(value_text(v))}</th>" for v in values[0])
     body = []
     for iy in reversed(range(ny)):
         cells = [f"<th style='font-weight:400;text-align:right;padding-right:3px'>"
-                 f"{html.escape(_value(values[1][iy]))}</th>"]
+                 f"{html.escape(value_text(values[1][iy]))}</th>"]
         for ix in range(nx):
             i = ix * ny + iy
             cells.append(_cell(i, points[i], rows.get(i), axes, metric, t, cell_id))
@@ -179,7 +180,7 @@ def line_plot(*, axes, values, points, rows, metric: str, cell_id: str) -> str:
             continue
         if row.get("error") or not isinstance(row.get(metric), (int, float)):
             marks.append(f"<text x='{sx(x):.1f}' y='{SVG_H - 22:.1f}' text-anchor='middle' fill='{_FAILED}' "
-                         f"{click}>✕<title>{title}</title></text>")
+                         f"data-infeasible='1' {click}>✕<title>{title}</title></text>")
             continue
         px, py = sx(x), sy(float(row[metric]))
         line.append(f"{px:.1f},{py:.1f}")
@@ -187,9 +188,9 @@ def line_plot(*, axes, values, points, rows, metric: str, cell_id: str) -> str:
         marks.append(f"<circle cx='{px:.1f}' cy='{py:.1f}' r='5' fill='{colour(0.45)}'{ring} {click}>"
                      f"<title>{title}</title></circle>")
     key, unit = axes[0]
-    labels = (f"<text x='{PAD}' y='{SVG_H - 4}' font-size='10'>{html.escape(_value(values[0][0]))}</text>"
+    labels = (f"<text x='{PAD}' y='{SVG_H - 4}' font-size='10'>{html.escape(value_text(values[0][0]))}</text>"
               f"<text x='{SVG_W - 8}' y='{SVG_H - 4}' font-size='10' text-anchor='end'>"
-              f"{html.escape(_value(values[0][-1]))}</text>"
+              f"{html.escape(value_text(values[0][-1]))}</text>"
               f"<text x='{SVG_W / 2}' y='{SVG_H - 4}' font-size='10' text-anchor='middle'>"
               f"{html.escape(key + (f' [{unit}]' if unit else ''))}</text>"
               f"<text x='2' y='12' font-size='10'>{html.escape(metric_text(metric, y_hi))}</text>"

@@ -28,9 +28,10 @@ from gait_designer.app.explore.robot_bundle import local_source
 from gait_designer.app.explore.rows import error_row, plan_row
 from gait_designer.app.explore.space import Axis, grid_points, parse_axes
 from gait_designer.app.explore.tune import Objective, Search, TuneSpec, parse_constraint
-from gait_designer.app.explore_chart import chart_html, metric_text
+from gait_designer.app.explore_chart import chart_html, metric_text, value_text
 from gait_designer.app.explore_view import NONE, ExploreView
 from gait_designer.app.worker import PlanningPool, PlanRequest
+from gait_designer.planners import get_planner
 from gait_designer.planners.errors import PlannerError
 from gait_designer.robots import Robot
 
@@ -69,6 +70,7 @@ class ExploreHost:
     values: Callable[[], dict[str, Any]]
     load: Callable[[str, str, dict[str, Any], str], None]
     notify: Callable[[str, str], None]
+    label_for: Callable[[str], str | None] = lambda name: None   # a robot's dropdown label from its name
 
 
 class ExploreControl:
@@ -82,7 +84,7 @@ class ExploreControl:
         self.job: _Job | None = None
         self.best: dict[str, Any] | None = None
         self.best_job: _Job | None = None
-        self.last: _Job | None = None           # the sweep whose chart is shown
+        self.shown: _Job | None = None          # the sweep whose chart is on screen (running or done)
         self._drawn = 0.0
         self._wire()
         if board is not None:
@@ -155,6 +157,8 @@ class ExploreControl:
 
     def _begin(self, job: _Job, text: str) -> None:
         self.job = job
+        if job.search is None:
+            self.shown = job
         self.view.show_running(True)
         self.view.status.content = text
         self.redraw(force=True)
@@ -175,19 +179,26 @@ class ExploreControl:
         with self._lock:
             if self.job is not job:
                 return                                  # stopped or replaced meanwhile
-            if job.search is not None:
-                row = job.search.tell(row)
-            job.rows[index] = row
-            total = len(job.points) if job.search is None else job.search.spec.budget
-            self.view.progress.value = 100.0 * len(job.rows) / max(total, 1)
-            if job.search is not None:
-                self.view.tune_status.content = f"Trial {len(job.rows)} of {total}…"
-            nxt = self._next(job)
-            if nxt is None:
-                self._complete(job)
-            else:
-                self._submit(job, *nxt)
-            self.redraw()
+            try:
+                self._advance(job, index, row)
+            except Exception as exc:  # e.g. the optimizer refusing a value: the job ends, saying why
+                self.stop(f"failed ({exc})")
+
+    def _advance(self, job: _Job, index: int, row: dict[str, Any]) -> None:
+        """Take the row of ``index``, submit the next design or complete the job; under the lock."""
+        if job.search is not None:
+            row = job.search.tell(row)
+        job.rows[index] = row
+        total = len(job.points) if job.search is None else job.search.spec.budget
+        self.view.progress.value = 100.0 * len(job.rows) / max(total, 1)
+        if job.search is not None:
+            self.view.tune_status.content = f"Trial {len(job.rows)} of {total}…"
+        nxt = self._next(job)
+        if nxt is None:
+            self._complete(job)
+        else:
+            self._submit(job, *nxt)
+        self.redraw()
 
     def _next(self, job: _Job) -> tuple[int, dict[str, Any]] | None:
         if job.search is None:
@@ -207,10 +218,9 @@ class ExploreControl:
         words = f"{len(job.rows)} designs in {took:.1f} s" + (f", {failed} could not be planned" if failed else "")
         if job.search is None:
             self.view.status.content = f"Sweep done: {words}. Click a cell to load it."
-            self.last = job
         else:
             self._tune_done(job, words)
-        self.redraw(force=True, job=job)
+        self.redraw(force=True)
 
     def stop(self, why: str = "stopped") -> None:
         with self._lock:
@@ -220,16 +230,16 @@ class ExploreControl:
             self.pool.forget(self.bg_key)
             self.view.show_running(False)
             self.view.status.content = f"*{job.kind.capitalize()} {why} after {len(job.rows)} designs.*"
-            self.last = job
 
-    def redraw(self, *, force: bool = False, job: _Job | None = None) -> None:
+    def redraw(self, *, force: bool = False) -> None:
+        """Draw the chart of the sweep on screen (at most every ``REDRAW_S`` unless ``force``)."""
         with self._lock:
-            job = job or self.job or self.last
+            job = self.shown
             now = time.monotonic()
-            if job is None or job.search is not None or (not force and now - self._drawn < REDRAW_S):
+            if job is None or (not force and now - self._drawn < REDRAW_S):
                 return
             self._drawn = now
-            units = {p.name: p.unit for p in self.host.planner().params_for(job.robot)}
+            units = {p.name: p.unit for p in get_planner(job.planner).params_for(job.robot)}
             axes = [(a.key, units.get(a.key, "")) for a in job.axes]
             self.view.chart.content = chart_html(
                 axes=axes, values=[a.values for a in job.axes], points=job.points, rows=job.rows,
@@ -238,11 +248,11 @@ class ExploreControl:
     def load_cell(self, index: int) -> None:
         """Load the design of cell ``index`` of the last sweep into the sliders and the 3D view."""
         with self._lock:
-            job = self.job or self.last
+            job = self.shown
             if job is None or not 0 <= index < len(job.points):
                 return
-            values = job.rows.get(index) or job.points[index]
-            params = {k: values[k] for k in job.points[index]}
+            params = dict(job.points[index])
+            self.view.cell.value = -1            # so that a second click on the same cell loads it again
         self.host.load(job.robot_label, job.planner, params, f"Explore cell {index}")
 
     def _refuse(self, message: str) -> bool:
@@ -280,7 +290,7 @@ class ExploreControl:
             return
         best = result.best
         varied = {a.key: best[a.key] for a in job.axes}
-        shown = ", ".join(f"{k} = {v:.4g}" if isinstance(v, float) else f"{k} = {v}" for k, v in varied.items())
+        shown = ", ".join(f"{k} = {value_text(v)}" for k, v in varied.items())
         value = metric_text(objective.metric, best.get(objective.metric))
         self.view.tune_status.content = (f"**Best:** {objective.metric} = {value} at {shown} "
                                          f"(trial {best['index']}; {words}).")
@@ -290,31 +300,41 @@ class ExploreControl:
             self.board.post(BoardEntry(who=job.who or "someone", robot=job.robot.name, planner=job.planner,
                                        goal=f"{objective.direction} {objective.metric}", metric=objective.metric,
                                        value=best.get(objective.metric), varied=varied,
-                                       params={k: best[k] for k in job.points[0] if k in best},
-                                       constraints=tuple(c.describe() for c in job.search.spec.constraints)))
+                                       params=_design_of(best, job)))
 
     def load_best(self) -> None:
         with self._lock:
             best, job = self.best, self.best_job
         if best is not None and job is not None:
-            params = {k: best[k] for k in job.points[0] if k in best}
+            params = _design_of(best, job)
             self.host.load(job.robot_label, job.planner, params, f"tuned design (trial {best['index']})")
 
     def load_board(self, choice: str) -> None:
+        """Load the class design chosen in the ``Design`` dropdown (``"N: who, robot planner"``)."""
         if self.board is None or not choice:
             return
-        entries = self.board.entries()
         try:
-            entry = entries[int(choice.split(":", 1)[0]) - 1]
-        except (ValueError, IndexError):
+            number = int(choice.split(":", 1)[0])
+        except ValueError:
             return
-        label = self.host.robot_label() if entry.robot == self.host.robot().name else entry.robot
-        self.host.load(label, entry.planner, dict(entry.params), f"class design: {entry.who}")
+        entry = next((e for e in self.board.entries() if e.number == number), None)
+        if entry is None:
+            return
+        label = self.host.robot_label() if entry.robot == self.host.robot().name else self.host.label_for(entry.robot)
+        if label is None:
+            self.host.notify("Class design not loaded", f"robot '{entry.robot}' is not offered in this tab")
+            return
+        self.host.load(label, entry.planner, dict(entry.params), f"class design {entry.number}: {entry.who}")
 
     def close(self) -> None:
         self.stop("closed")
         if self.board is not None:
             self.board.forget(self.bg_key)
+
+
+def _design_of(row: Mapping[str, Any], job: _Job) -> dict[str, Any]:
+    """The parameters of a row (its metrics left out): the keys the job's designs set."""
+    return {k: row[k] for k in job.points[0] if k in row}
 
 
 def _who(event: Any) -> str:

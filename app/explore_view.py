@@ -16,7 +16,7 @@ import viser
 
 from gait_designer.app.class_board import BoardEntry
 from gait_designer.app.explore.rows import METRIC_COLUMNS
-from gait_designer.app.explore_chart import metric_text
+from gait_designer.app.explore_chart import metric_text, value_text
 from gait_designer.planners import Param
 
 NONE = "(none)"
@@ -85,7 +85,6 @@ class ExploreView:
     """The Explore tab (built in the tab's container); ``shared``: also the class board."""
 
     def __init__(self, gui: viser.GuiApi, *, shared: bool):
-        self.gui = gui
         gui.add_markdown("Sweep one or two parameters around the current design: each cell is a plan, made in "
                          "the background while the sliders stay live. Hover a cell to read it, click it to load "
                          "that design.")
@@ -118,9 +117,11 @@ class ExploreView:
                 self.board_load = gui.add_button("Load class design", disabled=True)
 
     def chosen_constraints(self) -> list[str]:
+        """The ``METRIC>=BOUND`` texts of the ticked constraints."""
         return [c.text for c in CONSTRAINT_CHOICES if self.constraints[c.label].value]
 
-    def show_running(self, running: bool, *, what: str = "sweep") -> None:
+    def show_running(self, running: bool) -> None:
+        """Buttons and progress for a sweep or a search starting (``running``) or ending."""
         self.run.disabled = self.tune.disabled = running
         self.stop.disabled = not running
         if running:
@@ -135,14 +136,14 @@ class ExploreView:
         head = "".join(f"<th style='text-align:left;padding:0 4px'>{h}</th>"
                        for h in ("#", "who", "robot", "planner", "goal", "value", "design"))
         rows = []
-        for k, e in enumerate(entries, 1):
-            design = ", ".join(f"{key} = {v:.4g}" if isinstance(v, float) else f"{key} = {v}"
-                               for key, v in e.varied.items())
-            cells = (str(k), e.who, e.robot, e.planner, e.goal, metric_text(e.metric, e.value), design)
+        for e in entries:
+            design = ", ".join(f"{key} = {value_text(v)}" for key, v in e.varied.items())
+            cells = (str(e.number), e.who, e.robot, e.planner, e.goal, metric_text(e.metric, e.value), design)
             rows.append("<tr>" + "".join(f"<td style='padding:0 4px'>{html.escape(c)}</td>" for c in cells) + "</tr>")
         self.board.content = (f"<table data-board='class' style='font-size:11px;border-collapse:collapse'>"
                               f"<tr>{head}</tr>{''.join(rows)}</table>")
-        options = tuple(f"{k}: {e.who}, {e.robot} {e.planner}" for k, e in enumerate(entries, 1))
+        options = tuple(f"{e.number}: {e.who}, {e.robot} {e.planner}" for e in entries)
+        chosen = self.board_pick.value
         self.board_pick.options = options
-        self.board_pick.value = options[-1]
+        self.board_pick.value = chosen if chosen in options else options[-1]
         self.board_load.disabled = False

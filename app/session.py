@@ -132,7 +132,8 @@ class Session:
     def _explore_host(self) -> ExploreHost:
         return ExploreHost(robot_label=lambda: self.robot_label, robot=lambda: self.robot, planner=lambda: self.spec,
                            values=self.panel.param_values, load=self.load_design,
-                           notify=lambda title, body: self.notify(title, body, color="yellow"))
+                           notify=lambda title, body: self.notify(title, body, color="yellow"),
+                           label_for=self.context.robots.label_for)
 
     # -- internals -----------------------------------------------------------
     def _summary(self) -> str:

@@ -75,6 +75,7 @@ class _Job:
     stage: str = "waiting"          # waiting | quick | iterate
     started: float = 0.0
     streamed_first: bool = False
+    background: bool = False        # from the background lane: yields its worker to a tab's own request
 
 
 class PlanningPool:
@@ -121,7 +122,17 @@ class PlanningPool:
                     job.cancel.set()
             else:
                 self._queue.take_turn(key)
+                self._preempt_background()
             self._cond.notify()
+
+    def _preempt_background(self) -> None:
+        """Every worker busy and one on a background plan: cancel that plan (it is queued again when it stops).
+        Holds the lock."""
+        if len(self._running) < self.workers:
+            return
+        job = next((j for j in self._running.values() if j.background and not j.cancel.is_set()), None)
+        if job is not None:
+            job.cancel.set()
 
     def submit_background(self, key: Hashable, request: PlanRequest) -> None:
         """Queue ``request`` for ``key`` behind every foreground request (it runs when no tab's own plan waits);
@@ -180,11 +191,15 @@ class PlanningPool:
             key, job = self._refine.popitem(last=False)
             job.started = time.monotonic()
             return job
-        nxt = self._background.pop_next()
-        if nxt is not None and nxt[0] in self._running:       # one background plan per key at a time
-            self._background.put(*nxt)
-            nxt = None
-        return _Job(*nxt, started=time.monotonic()) if nxt is not None else None
+        skipped, job = [], None
+        while (nxt := self._background.pop_next()) is not None:
+            if nxt[0] not in self._running:                    # one background plan per key at a time
+                job = _Job(*nxt, started=time.monotonic(), background=True)
+                break
+            skipped.append(nxt)
+        for key, request in skipped:
+            self._background.put(key, request)
+        return job
 
     def _loop(self, child: PlannerProcess | None) -> None:
         while True:
@@ -235,6 +250,15 @@ class PlanningPool:
 
         return fn(req.robot, spec, values, cancel=job.cancel, on_progress=relay)
 
+    def _cancelled(self, job: _Job) -> None:
+        """Count a cancelled job; a background plan that gave way to a tab's request is queued again."""
+        self.cancelled += 1
+        if job.background and not self._stopping:
+            with self._cond:
+                if job.key not in self._background and not job.superseded:
+                    self._background.put(job.key, job.request)
+                    self._cond.notify()
+
     def _run(self, job: _Job, child: PlannerProcess | None) -> None:
         req = job.request
         try:
@@ -260,10 +284,10 @@ class PlanningPool:
             self.completed += 1
             safe_call(req.on_result, result, True, req.seq)
         except PlanCancelled:
-            self.cancelled += 1
+            self._cancelled(job)
         except BaseException as exc:  # any failure of a planner is reported, never raised into the pool
             if job.cancel.is_set():
-                self.cancelled += 1
+                self._cancelled(job)
                 return
             self.failed += 1
             report_error(req.on_error, exc, req.seq)

@@ -311,7 +311,7 @@ def test_explore_fills_a_heat_map_that_reads_on_hover_and_loads_on_click(browser
         page.wait_for_function("() => document.querySelectorAll('td[data-cell]').length === 9", timeout=30000)
         page.wait_for_function("() => [...document.querySelectorAll('td[data-cell]')].every(td => "
                                "td.textContent.length > 0)", timeout=120000)
-        job = session.explore.last
+        job = session.explore.shown
         assert job is not None and len(job.rows) == 9
         cell = page.locator("td[data-cell='5']")
         title = cell.get_attribute("title")                     # the browser's tooltip: what hover reads

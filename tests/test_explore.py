@@ -119,12 +119,13 @@ def test_the_cli_resumes_and_refuses_the_checkpoint_of_another_sweep(tmp_path, c
     args = ["sweep", "--robot", "mk3", "--planner", "sway", *QUICK, "--vary", "step_length=0.02:0.05:2",
             "--out", str(out)]
     spec = SweepSpec(source=RobotSource("mk3"), planner="sway", axes=(), fixed={})
-    checkpoint_path(out).write_text(json.dumps({"checkpoint": "gait-sweep/1", "sweep": spec.fingerprint({})}) + "\n")
+    other = json.dumps({"checkpoint": "gait-sweep/1", "sweep": spec.fingerprint({})})
+    checkpoint_path(out).write_text(other + "\n" + json.dumps({"index": 0}) + "\n")
     assert main(args) == 2
     err = capsys.readouterr().err
     assert "checkpoint of another sweep" in err and "delete the file" in err and not out.exists()
-    checkpoint_path(out).unlink()
-    assert main(args) == 0 and len(pd.read_csv(out)) == 2
+    checkpoint_path(out).write_text(other + "\n")           # stopped before its first row: replaced
+    assert main(args) == 0 and len(pd.read_csv(out)) == 2 and not checkpoint_path(out).exists()
 
 
 def test_a_design_that_cannot_be_planned_is_a_row_with_its_error():
@@ -257,3 +258,43 @@ def test_a_simulated_sweep_carries_the_physics_checks_verdict(tmp_path):
     sim = check.to_json()
     assert bool(df["sim_walked"][1]) == sim["walked"]
     assert df["sim_distance_ratio"][1] == pytest.approx(sim["distance_ratio"], abs=2e-3)
+
+
+def _dies_on_two(design):
+    """A design whose planning kills its process (as a crash in a native library would)."""
+    import os
+
+    if design.index == 2:
+        os._exit(1)
+    return design_row(design)
+
+
+def test_a_design_that_kills_its_worker_is_a_row_with_that_error_and_the_rest_are_planned(monkeypatch):
+    import gait_designer.app.explore.runners as runners
+
+    monkeypatch.setattr(runners, "design_row", _dies_on_two)
+    params = params_for(get_planner("sway").params, load_robot("mk3"))
+    axes = parse_axes(["step_length=0.02:0.05:5"], params, planner="sway", intervals=False)
+    spec = SweepSpec(source=RobotSource("mk3"), planner="sway", axes=axes, fixed={"n_steps": 4, "iterations": 2})
+    runner = LocalRunner(2)
+    try:
+        rows = run_sweep(spec, runner)
+    finally:
+        runner.close()
+    assert [r["index"] for r in rows] == [0, 1, 2, 3, 4]
+    assert "worker process died" in rows[2]["error"]
+    assert all(r["error"] is None and r["zmp_margin_min_m"] is not None for r in rows if r["index"] != 2)
+
+
+def test_a_table_of_designs_that_all_fail_still_has_every_parameter_and_metric_column(tmp_path):
+    from gait_designer.app.explore.rows import METRIC_COLUMNS, columns_of
+    from gait_designer.app.explore.table import write_table
+
+    rows = [design_row(Design(index=i, robot=RobotSource("mk5"), planner="vip", values={"sigma": 1.5}))
+            for i in range(2)]
+    assert all(r["error"] and "lean" in r["error"] for r in rows)
+    assert rows[0]["step_period"] == plan("mk5", "vip").params["step_period"]          # defaults filled in
+    out = write_table(tmp_path / "t.csv", rows, columns_of(rows, ["sigma"]))
+    df = pd.read_csv(out)
+    assert set(METRIC_COLUMNS) <= set(df.columns) and "theta5s" in df.columns
+    assert df["zmp_margin_min_m"].isna().all() and list(df.columns[:2]) == ["index", "sigma"]

@@ -5,7 +5,6 @@ from __future__ import annotations
 import os
 import shutil
 import signal
-import tempfile
 import threading
 from pathlib import Path
 
@@ -13,7 +12,7 @@ import pandas as pd
 import pytest
 
 from gait_designer.app.cli import main
-from gait_designer.app.explore.robot_bundle import RobotSource, pack_robot
+from gait_designer.app.explore.robot_bundle import RobotSource, bundle_root, pack_robot
 from gait_designer.app.explore.runners import DaskRunner, LocalRunner
 from gait_designer.app.explore.space import parse_axes
 from gait_designer.app.explore.sweep import SweepSpec, run_sweep, sweep_designs
@@ -59,8 +58,8 @@ def test_a_users_robot_travels_to_the_workers_as_a_bundle(cluster, tmp_path):
     remote = _sweep(tmp_path / "cluster.csv", "--cluster", cluster.scheduler_address, robot=str(folder))
     pd.testing.assert_frame_equal(local, remote)
     with distributed.Client(cluster.scheduler_address) as client:
-        seen = client.run(lambda d=source.digest: (Path(tempfile.gettempdir()) / "gait-designer-robots" / d /
-                                                    ".complete").is_file())
+        seen = client.run(lambda d=source.digest: (bundle_root() / d / "robot.toml").exists()
+                          or any((bundle_root() / d).rglob("robot.toml")))
     assert any(seen.values())                                   # the workers planned from their unpacked copy
 
 

@@ -45,6 +45,34 @@ def test_background_plans_run_only_when_no_tab_waits():
         pool.shutdown()
 
 
+def test_a_running_background_plan_gives_its_worker_to_a_tabs_edit_and_runs_again():
+    from gait_designer.planners.errors import PlanCancelled
+
+    order: list[str] = []
+    done = threading.Event()
+
+    def fake_plan(robot, spec, values, cancel=None, on_progress=None):
+        order.append(values["tag"])
+        if values["tag"] == "bg" and order.count("bg") == 1:
+            assert cancel.wait(5), "the background plan was not asked to give way"
+            raise PlanCancelled("gave way")
+        return values["tag"]
+
+    pool = PlanningPool(1, plan_fn=fake_plan)
+    robot = load_robot("mk3")
+    try:
+        pool.submit_background("explore", PlanRequest(robot=robot, planner="sway", values={"tag": "bg"},
+                                                      quick_first=False, stream=False,
+                                                      on_result=lambda *a: done.set()))
+        wait_until(lambda: order == ["bg"], 5)
+        pool.submit("tab", PlanRequest(robot=robot, planner="sway", values={"tag": "edit"}, quick_first=False,
+                                       stream=False))
+        assert done.wait(5)
+        assert order == ["bg", "edit", "bg"]
+    finally:
+        pool.shutdown()
+
+
 @pytest.fixture(scope="module")
 def shared_server():
     designer = start_server(robot="mk3", planner="sway", port=0, shared=True)
@@ -67,8 +95,8 @@ def test_a_sweeps_cells_are_the_planners_own_plans(session):
     view.x.low.value, view.x.high.value = 0.02, 0.05
     session.panel.show_param_values({"n_steps": 4})
     assert session.explore.start_sweep()
-    wait_until(lambda: session.explore.job is None and session.explore.last is not None, 60)
-    job = session.explore.last
+    wait_until(lambda: session.explore.job is None and session.explore.shown is not None, 60)
+    job = session.explore.shown
     assert [round(p["step_length"], 6) for p in job.points] == [0.02, 0.03, 0.04, 0.05]
     for i in (0, 3):
         direct = plan("mk3", "sway", job.points[i])
@@ -117,7 +145,7 @@ def test_stop_ends_a_sweep_and_its_late_results_are_dropped(session):
     assert session.explore.start_sweep()
     time.sleep(0.3)
     session.explore.stop()
-    job = session.explore.last
+    job = session.explore.shown
     n = len(job.rows)
     time.sleep(1.0)
     assert len(job.rows) <= n + 1 and len(job.rows) < 225 and session.explore.job is None

@@ -5,8 +5,8 @@
 hash, planner, axes, fixed values, sampling, simulation); each finished row
 is appended as one line and flushed.  An interrupted sweep run again with the
 same arguments skips the rows already there; a checkpoint of another sweep
-is refused (it would mix two sweeps in one table).  A last line cut short by
-the interruption is ignored.  The file is removed once the table is written.
+is refused (it would mix two sweeps in one table), but one that holds no row
+yet is replaced.  A last line cut short by the interruption is ignored.  The file is removed once the table is written.
 """
 from __future__ import annotations
 
@@ -32,6 +32,9 @@ def load_rows(path: Path, sweep: dict[str, Any]) -> list[dict[str, Any]]:
         header = json.loads(lines[0]) if lines else {}
     except json.JSONDecodeError:
         header = {}
+    if len(lines) <= 1 and header.get("sweep") != sweep:      # stopped before its first row: start afresh
+        path.unlink()
+        return []
     if header.get("checkpoint") != SCHEMA or header.get("sweep") != sweep:
         raise ExploreError(f"{path} is the checkpoint of another sweep; give the same arguments to resume it, or "
                            "delete the file to start afresh")
@@ -66,7 +69,3 @@ class CheckpointWriter:
 
     def close(self) -> None:
         self._file.close()
-
-    def remove(self) -> None:
-        self.close()
-        self.path.unlink(missing_ok=True)

@@ -7,16 +7,17 @@ URDF names — into one zip, with the paths relative to the files' common
 folder, so that the robot.toml's relative ``urdf`` path and the URDF's
 ``package://`` and relative mesh paths resolve in the copy as in the
 original.  An absolute ``urdf`` path is rewritten relative.  A worker unpacks
-a bundle once per content hash (:func:`robot_of`).
+a bundle once per content hash (:func:`unpacked_source`).
 """
 from __future__ import annotations
 
-import functools
 import hashlib
 import io
 import os
 import re
+import shutil
 import tempfile
+import threading
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
@@ -104,7 +105,7 @@ def robot_of(source: RobotSource):
 
 
 def unpacked_source(source: RobotSource, bundle: bytes | None) -> RobotSource:
-    """``source`` as a folder on this machine: a bundle is unpacked (once per digest) into the temporary folder."""
+    """``source`` as a folder on this machine: a bundle is unpacked (once per digest) into :func:`bundle_root`."""
     if source.digest is None:
         return source
     if bundle is None:
@@ -112,14 +113,41 @@ def unpacked_source(source: RobotSource, bundle: bytes | None) -> RobotSource:
     return RobotSource(ref=str(_unpacked(source.digest, bundle) / source.ref))
 
 
-@functools.lru_cache(maxsize=8)
+_UNPACK_LOCK = threading.Lock()
+
+
+def bundle_root() -> Path:
+    """This user's folder of unpacked bundles (created private, mode 0700), in the system's temporary folder."""
+    root = Path(tempfile.gettempdir()) / f"gait-designer-robots-{os.getuid() if hasattr(os, 'getuid') else 0}"
+    root.mkdir(mode=0o700, exist_ok=True)
+    if hasattr(os, "getuid") and (root.stat().st_uid != os.getuid() or root.stat().st_mode & 0o077):
+        raise ExploreError(f"{root} belongs to another user or is open to others; remove it")
+    return root
+
+
 def _unpacked(digest: str, bundle: bytes) -> Path:
-    folder = Path(tempfile.gettempdir()) / "gait-designer-robots" / digest
-    done = folder / ".complete"
-    if done.is_file():
-        return folder
-    if hashlib.sha256(bundle).hexdigest() != digest:
-        raise ExploreError(f"robot bundle {digest[:12]} arrived damaged; run the sweep again")
+    """The folder of ``bundle`` (checked against ``digest``), unpacked once: into a fresh folder beside it, then
+    renamed into place, so that concurrent tasks (threads or processes of one machine) never see half a robot."""
+    folder = bundle_root() / digest
+    with _UNPACK_LOCK:
+        if folder.is_dir():
+            return folder
+        if hashlib.sha256(bundle).hexdigest() != digest:
+            raise ExploreError(f"robot bundle {digest[:12]} arrived damaged; run the sweep again")
+        scratch = Path(tempfile.mkdtemp(prefix=f".{digest[:12]}.", dir=folder.parent))
+        try:
+            _extract(bundle, scratch, digest)
+            os.rename(scratch, folder)              # atomic; fails when another process was first
+        except OSError:
+            if not folder.is_dir():
+                raise
+        finally:
+            if scratch.exists():
+                shutil.rmtree(scratch, ignore_errors=True)
+    return folder
+
+
+def _extract(bundle: bytes, folder: Path, digest: str) -> None:
     with zipfile.ZipFile(io.BytesIO(bundle)) as zf:
         for info in zf.infolist():
             parts = PurePosixPath(info.filename).parts
@@ -128,5 +156,3 @@ def _unpacked(digest: str, bundle: bytes) -> Path:
             target = folder.joinpath(*parts)
             target.parent.mkdir(parents=True, exist_ok=True)
             target.write_bytes(zf.read(info))
-    done.write_text(digest)
-    return folder

@@ -50,15 +50,29 @@ def design_row(design: Design) -> dict[str, Any]:
     """Plan ``design`` (and simulate it when asked) and return its row; a failure is a row with ``error``."""
     from gait_designer.planners import plan
 
+    values: dict[str, Any] = dict(design.values)
     try:
         robot = robot_of(design.robot)
+        values = _with_defaults(robot, design.planner, values)
         result = plan(robot, design.planner, dict(design.values))
     except Exception as exc:  # a design that cannot be planned is a finding of the sweep, not a crash
-        return error_row(design.index, design.values, exc)
+        return error_row(design.index, values, exc)
     row = plan_row(design.index, result)
     if design.simulate:
         row.update(_sim_values(robot, result, design))
     return row
+
+
+def _with_defaults(robot: Any, planner: str, values: dict[str, Any]) -> dict[str, Any]:
+    """Every parameter of the design (defaults filled in), or ``values`` as given when they do not resolve."""
+    from gait_designer.planners import get_planner
+    from gait_designer.planners.common.params import resolve
+    from gait_designer.planners.errors import PlannerError
+
+    try:
+        return dict(resolve(get_planner(planner).params, values, robot=robot, planner=planner))
+    except PlannerError:
+        return values
 
 
 def plan_row(index: int, result: Any) -> dict[str, Any]:
@@ -102,14 +116,17 @@ def _sim_values(robot: Any, result: Any, design: Design) -> dict[str, Any]:
 
 def columns_of(rows: Sequence[Mapping[str, Any]], axes: Sequence[str] = ()) -> list[str]:
     """The table's columns: ``index``, the varied keys, then every other key in the order the rows give it
-    (parameters, then metrics), then ``warnings``, ``error`` and the simulation's; each once."""
+    (parameters, then metrics; every metric of :data:`METRIC_COLUMNS` even when no design could be planned), then
+    ``warnings``, ``error`` and the simulation's; each once."""
     tail = ("warnings", "error", *SIM_COLUMNS)
     seen: dict[str, None] = {"index": None, **dict.fromkeys(axes)}
     for row in rows:
         for key in row:
             if key not in tail:
                 seen.setdefault(key)
-    return [*seen, *(k for k in tail if any(k in r for r in rows))]
+    for key in METRIC_COLUMNS:
+        seen.setdefault(key)
+    return [*seen, "warnings", "error", *(k for k in SIM_COLUMNS if any(k in r for r in rows))]
 
 
 def _plain(value: Any) -> Any:

@@ -24,12 +24,13 @@ from __future__ import annotations
 import os
 from collections.abc import Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import replace
 from typing import Any, Protocol
 
 from gait_designer.app.errors import ClusterError
 from gait_designer.app.explore.robot_bundle import unpacked_source
-from gait_designer.app.explore.rows import Design, design_row
+from gait_designer.app.explore.rows import Design, design_row, error_row
 
 TASK_RETRIES = 2               # extra runs of a task that raised on a worker
 CONNECT_TIMEOUT_S = 5.0        # [s] to reach the scheduler
@@ -56,16 +57,36 @@ class LocalRunner:
 
     def __init__(self, workers: int | None = None):
         self.workers = max(1, int(workers) if workers else default_workers())
-        self._pool = ProcessPoolExecutor(max_workers=self.workers, initializer=worker_setup)
+        self._pool = self._new_pool()
+
+    def _new_pool(self) -> ProcessPoolExecutor:
+        return ProcessPoolExecutor(max_workers=self.workers, initializer=worker_setup)
 
     def rows(self, designs: Sequence[Design]) -> Iterator[dict[str, Any]]:
-        futures = [self._pool.submit(design_row, d) for d in designs]
+        """The rows as they finish.  A worker process that dies (a crash in a native library, the memory killer)
+        breaks the pool and every plan then in flight: those designs run again one at a time in a new pool, so
+        the one that kills its process is found and becomes a row with that error; the others are planned."""
+        futures = {self._pool.submit(design_row, d): d for d in designs}
+        broken: list[Design] = []
         try:
             for future in as_completed(futures):
-                yield future.result()
+                try:
+                    yield future.result()
+                except BrokenProcessPool:
+                    broken.append(futures[future])
         finally:
             for future in futures:
                 future.cancel()
+        dead = bool(broken)
+        for design in sorted(broken, key=lambda d: d.index):
+            if dead:
+                self._pool.shutdown(wait=False, cancel_futures=True)
+                self._pool, dead = self._new_pool(), False
+            try:
+                yield self._pool.submit(design_row, design).result()
+            except BrokenProcessPool:
+                dead = True
+                yield error_row(design.index, design.values, "the worker process died planning this design")
 
     def close(self) -> None:
         self._pool.shutdown(wait=True, cancel_futures=True)
@@ -136,13 +157,17 @@ class DaskRunner:
     def rows(self, designs: Sequence[Design]) -> Iterator[dict[str, Any]]:
         from distributed import as_completed as dask_completed
 
-        futures = [self.client.submit(_row_on_worker, d, self._bundle, pure=False, retries=TASK_RETRIES)
-                   for d in designs]
+        futures = {self.client.submit(_row_on_worker, d, self._bundle, pure=False, retries=TASK_RETRIES): d
+                   for d in designs}
         try:
-            for future in dask_completed(futures, loop=self.client.loop):
-                yield future.result()
+            for future in dask_completed(list(futures), loop=self.client.loop):
+                try:
+                    yield future.result()
+                except Exception as exc:  # the task killed its workers (KilledWorker) or could not get its robot
+                    d = futures[future]
+                    yield error_row(d.index, d.values, f"on the cluster: {type(exc).__name__}: {exc}")
         finally:
-            self.client.cancel(futures)
+            self.client.cancel(list(futures))
 
     def close(self) -> None:
         self.client.close()

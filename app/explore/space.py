@@ -29,7 +29,7 @@ from gait_designer.planners.errors import ParamError
 
 MAX_AXES = 4
 MAX_POINTS = 10_000        # default cap on the points of one sweep (``--max-points`` raises it)
-SAMPLINGS = ("grid", "sobol", "random")
+SAMPLINGS = ("sobol", "random")
 
 Value = float | int | str
 
@@ -51,8 +51,14 @@ class Axis:
     def is_interval(self) -> bool:
         return not self.values
 
+    def exact(self) -> str:
+        """The axis with every value in full precision (``repr``): what a checkpoint is keyed by."""
+        if self.is_interval:
+            return f"{self.key}={self.low!r}:{self.high!r}"
+        return f"{self.key}=" + ",".join(repr(v) for v in self.values)
+
     def describe(self) -> str:
-        """The axis as it was asked (``KEY=LO:HI`` or ``KEY=a,b,c``)."""
+        """The axis as it was asked (``KEY=LO:HI`` or ``KEY=a,b,c``), to six digits."""
         if self.is_interval:
             return f"{self.key}={self.low:g}:{self.high:g}"
         return f"{self.key}=" + ",".join(f"{v:g}" if isinstance(v, float) else str(v) for v in self.values)
@@ -195,7 +201,7 @@ def sample_points(axes: Sequence[Axis], n: int, *, method: str = "sobol", seed: 
     elif method == "random":
         u = np.random.default_rng(seed).random((n, d))
     else:
-        raise ExploreError(f"--sampling {method!r}: use one of {', '.join(SAMPLINGS[1:])}")
+        raise ExploreError(f"--sampling {method!r}: use one of {', '.join(SAMPLINGS)}")
     return [{a.key: _at(a, float(u[i, j])) for j, a in enumerate(axes)} for i in range(n)]
 
 

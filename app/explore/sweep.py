@@ -49,7 +49,7 @@ class SweepSpec:
         for name in sorted(robot_files):
             digest.update(name.encode() + b"\0" + robot_files[name] + b"\0")
         return {"robot": self.source.ref, "robot_sha256": digest.hexdigest(), "planner": self.planner,
-                "axes": [a.describe() for a in self.axes], "fixed": {k: self.fixed[k] for k in sorted(self.fixed)},
+                "axes": [a.exact() for a in self.axes], "fixed": {k: self.fixed[k] for k in sorted(self.fixed)},
                 "samples": self.samples, "sampling": self.sampling if self.samples else "grid", "seed": self.seed,
                 "simulate": self.simulate, "rate_hz": self.rate_hz, "compensation": self.compensation}
 

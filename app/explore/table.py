@@ -19,11 +19,11 @@ from gait_designer.app.fileio import write_atomic
 FORMATS = {".csv": "csv", ".parquet": "parquet", ".pq": "parquet"}
 
 
-def table_format(path: Path) -> str:
-    """``csv`` or ``parquet`` from the extension; :class:`ExploreError` for another."""
+def table_format(path: Path, flag: str = "--out") -> str:
+    """``csv`` or ``parquet`` from the extension; :class:`ExploreError` (naming ``flag``) for another."""
     fmt = FORMATS.get(path.suffix.lower())
     if fmt is None:
-        raise ExploreError(f"--out {path}: name the table .csv or .parquet (the format follows the extension)")
+        raise ExploreError(f"{flag} {path}: name the table .csv or .parquet (the format follows the extension)")
     return fmt
 
 

@@ -27,7 +27,7 @@ from gait_designer.app.explore.rows import METRIC_COLUMNS, SIM_COLUMNS, Design
 from gait_designer.app.explore.runners import Runner
 from gait_designer.app.explore.space import Axis
 
-MAX_BUDGET = 5_000            # trials of one search, unless --max-points raises it
+MAX_BUDGET = 5_000            # trials of one search
 _CONSTRAINT = re.compile(r"^\s*([A-Za-z_][A-Za-z0-9_]*)\s*(>=|<=|>|<)\s*([-+0-9.eE]+)\s*$")
 
 

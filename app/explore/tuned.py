@@ -17,7 +17,8 @@ def tuned_preset(*, robot_label: str, planner: str, spec: Any, best: Mapping[str
     varied = ", ".join(f"{a.key} = {_fmt(best.get(a.key))}" for a in spec.axes)
     return Preset(robot=robot_label, planner=planner, params=params,
                   name=f"tuned {planner} on {robot_label}: {', '.join(o.metric for o in spec.objectives)}",
-                  description=f"{goals}{cons}; {varied} (trial {best['index']} of {spec.budget}, seed {spec.seed})")
+                  description=f"{goals}{cons}; {varied} (trial index {best['index']} of {spec.budget} trials, "
+                              f"seed {spec.seed})")
 
 
 def _fmt(value: Any) -> str:
