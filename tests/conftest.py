@@ -2,13 +2,17 @@
 from __future__ import annotations
 
 import importlib.util
+import os
 import sys
+import tempfile
 from pathlib import Path
 from types import ModuleType
 
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
+# derived data on disk (planners.common.derived_cache): a fresh folder per test run, shared by its subprocesses
+os.environ["GAIT_DESIGNER_CACHE"] = tempfile.mkdtemp(prefix="gait-designer-test-cache-")
 
 
 def script_module(name: str) -> ModuleType:

@@ -19,7 +19,8 @@ default, is *clean*: in every frame its multi-body ZMP is
 
 When none is clean the candidate with the largest margin is taken (the
 first when none plans).  The search runs once per robot model and planner
-(:func:`~planners.common.robot_cache.per_robot_model`); on the shipped
+(:func:`~planners.common.robot_cache.per_robot_model`), and its result is
+kept on disk for later processes (:mod:`~planners.common.derived_cache`); on the shipped
 robots the paper's setting is clean and it costs one plan — which is not
 made twice: the plan the search accepted is handed to the first plan of the
 robot's defaults (:func:`searched_plan`).
@@ -33,6 +34,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from gait_designer.planners.common import derived_cache
 from gait_designer.planners.common.context import PlanContext
 from gait_designer.planners.common.gait import GaitPlan, Motion
 from gait_designer.planners.common.params import Param, resolve, scaled, size_factor
@@ -90,14 +92,20 @@ def first_clean(robot: Robot, candidates: Iterable[Candidate], *, planner: str, 
 
 def searched_defaults(planner: str, candidates: Callable[[Robot, Sequence[Param]], Iterable[Candidate]],
                       specs: Callable[[], Sequence[Param]], run: Callable[[], Run]) -> Callable[[Robot], Candidate]:
-    """``robot → setting``: :func:`first_clean` of ``candidates(robot, specs)``, once per robot model.
+    """``robot → setting``: :func:`first_clean` of ``candidates(robot, specs)``, once per robot model (and kept on
+    disk for later processes, :mod:`.derived_cache`).
 
     ``specs`` and ``run`` are called when the search runs (the planner module
     declares its parameters with defaults that come from this search).
     """
     @per_robot_model(maxsize=32)
     def search(robot: Robot) -> Candidate:
-        return first_clean(robot, candidates(robot, specs()), planner=planner, specs=specs(), run=run())
+        kept = derived_cache.load("defaults", planner, robot)
+        if kept is not None:                   # found by an earlier process on the same robot and code
+            return kept
+        found = first_clean(robot, candidates(robot, specs()), planner=planner, specs=specs(), run=run())
+        derived_cache.store("defaults", planner, robot, found)
+        return found
 
     return search
 
