@@ -9,27 +9,37 @@ from gait_designer.planners.errors import PlannerError
 from gait_designer.robots import Robot
 
 
-def defaults(spec: Planner, robot: Robot) -> dict[str, Any]:
+def defaults(spec: Planner, robot: Robot, *, provisional: bool = False) -> dict[str, Any]:
     """Every parameter's default for ``robot``: its robot.toml ``[defaults]``, else the robot-derived or declared
-    default for its size (the planner's own default where the robot's cannot be computed)."""
+    default for its size (the planner's own default where the robot's cannot be computed).  ``provisional``: a
+    default found by planning that is not found yet is its paper setting (:func:`searching`)."""
     from gait_designer.planners.common.params import resolve
 
     try:
-        return dict(resolve(spec.params, {}, robot=robot, planner=spec.name))
+        return dict(resolve(spec.params, {}, robot=robot, planner=spec.name, provisional=provisional))
     except PlannerError:
         pass
     out = {}
     for p in spec.params_for(robot):
         try:
-            out[p.name] = p.default_for(robot)
+            out[p.name] = p.default_for(robot, provisional=provisional)
         except PlannerError:
             out[p.name] = p.default
     return out
 
 
-def carried_over(spec: Planner, robot: Robot, source: Mapping[str, Any]) -> dict[str, Any]:
+def searching(spec: Planner, robot: Robot) -> list[str]:
+    """The parameters whose default on ``robot`` a search has still to find (the robot's first use here)."""
+    from gait_designer.planners.common.default_search import search_pending
+
+    robot_set = getattr(robot, "defaults", None) or {}
+    return [p.name for p in spec.params if p.name not in robot_set and search_pending(p, robot)]
+
+
+def carried_over(spec: Planner, robot: Robot, source: Mapping[str, Any], *,
+                 provisional: bool = False) -> dict[str, Any]:
     """The defaults of ``spec``, with the valid values of parameters of the same name taken from ``source``."""
-    out = defaults(spec, robot)
+    out = defaults(spec, robot, provisional=provisional)
     for p in spec.params_for(robot):
         if p.name in source:
             try:
@@ -39,11 +49,13 @@ def carried_over(spec: Planner, robot: Robot, source: Mapping[str, Any]) -> dict
     return out
 
 
-def follow_robot(spec: Planner, values: Mapping[str, Any], old: Robot, new: Robot) -> dict[str, Any]:
+def follow_robot(spec: Planner, values: Mapping[str, Any], old: Robot, new: Robot, *,
+                 provisional: bool = False) -> dict[str, Any]:
     """``values`` for robot ``new``: defaults that depend on the robot (its model or its size) follow it unless the
     user changed them; a value outside the new robot's range takes its default."""
     out = dict(values)
-    old_defaults, new_defaults = defaults(spec, old), defaults(spec, new)
+    old_defaults = defaults(spec, old, provisional=provisional)
+    new_defaults = defaults(spec, new, provisional=provisional)
     for p in spec.params_for(new):
         dependent = (p.robot_default is not None or bool(p.scale)
                      or p.name in getattr(old, "defaults", {}) or p.name in getattr(new, "defaults", {}))

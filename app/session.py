@@ -88,13 +88,16 @@ class Session:
         self._last_marker = 0.0
         self._camera_pending = True
         self.tab_robots = TabRobots(lambda: context.robots.labels)
+        self.defaults_pending: tuple | None = None    # a first use's provisional defaults (app.session_robots)
+        self.defaults_search: object | None = None    # the token of the search running for them
         caps = limit_uploads(target, MAX_PRESET_BYTES) if not self.shared else None
         with self._lock:
             self.scene = PlanScene(target, self.robot)
             self.panel = Panel(target.gui, robot_labels=context.robots.labels, robot_label=robot_label,
                                planners=context.planners, planner=planner, help_topics=context.help_topics,
                                presets=list(context.presets), robot=self.robot)
-            self.panel.show_params(self.spec.params_for(self.robot), pvals.defaults(self.spec, self.robot))
+            self.panel.show_params(self.spec.params_for(self.robot),
+                                   pvals.defaults(self.spec, self.robot, provisional=True))
             self.panel.show_summary(self._summary())
             self.sim = SimControl(self._lock, target, self.robot, self.panel, context.simulator, key, self._gone,
                                   lambda: self.playback.time)
@@ -103,6 +106,7 @@ class Session:
                 view = ExploreView(target.gui, shared=context.board is not None)
             self.explore = ExploreControl(self._lock, view, self._explore_host(), context.pool, key, context.board)
             self.explore.show_planner()
+            self.find_defaults()
             if caps is not None:
                 caps[component_uuid(self.panel.robot_files.upload)] = MAX_UPLOAD_BYTES
             self._frame_camera()
@@ -202,6 +206,8 @@ class Session:
                 self._camera_pending = False
                 self._frame_camera(plan)
             self.results += 1
+            if final and self.defaults_pending is not None:
+                session_robots.first_plan_seen(self, plan)
 
     def _on_progress(self, progress: Progress, seq: int) -> None:
         if not self.sequencer.progress_due(seq):
@@ -224,6 +230,8 @@ class Session:
             self.last_error = message
             self.panel.show_failure(message, kept=self.plan is not None)
             self.notices.failure(message)
+            if self.defaults_pending is not None:         # the paper's setting does not plan here: search
+                session_robots.first_plan_seen(self, None)
 
     def wait_idle(self, timeout: float = 30.0) -> GaitPlan | None:
         """Block until the newest request has finished (plan shown or failure reported); returns the plan on screen."""
@@ -237,7 +245,8 @@ class Session:
 
     def reset_params(self) -> None:
         with self._lock:
-            self.panel.show_param_values(pvals.defaults(self.spec, self.robot))
+            self.panel.show_param_values(pvals.defaults(self.spec, self.robot, provisional=True))
+            self.find_defaults()
         self.request_plan()
 
     def select_planner(self, name: str, *, replan: bool = True, values: dict | None = None) -> None:
@@ -252,13 +261,15 @@ class Session:
                 self.notify("Planner not available", str(exc))
                 self.panel.show_planner(self.planner_name)
                 return
-            new = pvals.carried_over(spec, self.robot, values if values is not None else self.panel.param_values())
+            new = pvals.carried_over(spec, self.robot, values if values is not None else self.panel.param_values(),
+                                     provisional=True)
             self.spec, self.planner_name = spec, name
             self.sequencer.start_over()
             self.panel.show_planner(name)
             self.panel.show_params(spec.params_for(self.robot), new)
             self.panel.show_summary(self._summary())
             self.explore.show_planner()
+            self.find_defaults()
         if replan:
             self.request_plan()
 
@@ -397,6 +408,10 @@ class Session:
             self.notify("Preset loaded with a change", note, color="yellow", client=client)
         self.request_plan()
 
+    def find_defaults(self) -> None:
+        """This robot's planning-found defaults, without waiting (:func:`app.session_robots.find_defaults`)."""
+        session_robots.find_defaults(self)
+
     def load_design(self, robot_label: str, planner: str, values: dict, title: str) -> None:
         """Show a design found in the Explore tab (its robot, planner and values) and plan it."""
         with self._lock:
@@ -467,6 +482,7 @@ class Session:
         self.sequencer.wake()
         self.sim.close()
         self.explore.close()
+        self.context.pool.forget((self.key, "defaults"))
         self.context.pool.forget(self.key)
         self.context.ticker.remove(self.key)
         self.tab_robots.close()

@@ -107,14 +107,70 @@ def searched_defaults(planner: str, candidates: Callable[[Robot, Sequence[Param]
         derived_cache.store("defaults", planner, robot, found)
         return found
 
+    def known(robot: Robot) -> Candidate | None:
+        """The setting if this process or an earlier one has found it, else None (nothing is planned)."""
+        return search.peek(robot) or derived_cache.load("defaults", planner, robot)
+
+    def provisional(robot: Robot) -> Candidate:
+        """The setting found, or until then the first candidate (the paper's size-scaled setting), at once."""
+        return known(robot) or next(iter(candidates(robot, specs())))
+
+    search.known, search.provisional = known, provisional  # type: ignore[attr-defined]
+    _SEARCHES[planner] = search
     return search
 
 
+_SEARCHES: dict[str, Any] = {}     # planner → its search (searched_defaults)
+
+
+def accept_provisional(planner: str, robot: Robot, plan: GaitPlan) -> bool:
+    """When ``plan`` — made at every default, the searched ones provisional — is clean, its setting is the search's
+    answer (the search would try that candidate first and accept it): take it without planning again, here and on
+    disk.  Returns whether it was taken."""
+    search = _SEARCHES.get(planner)
+    if search is None or search.known(robot) is not None or clean_margin(robot, plan) < 0:
+        return False
+    found = dict(search.provisional(robot))
+    search.put(robot, found)
+    derived_cache.store("defaults", planner, robot, found)
+    return True
+
+
 def searched(p: Param, search: Callable[[Robot], Candidate], why: str) -> Param:
-    """``p`` with its robot default taken from ``search``'s setting; ``why`` (the help's end) says how it is found."""
+    """``p`` with its robot default taken from ``search``'s setting; ``why`` (the help's end) says how it is found.
+
+    The default also answers without planning (:func:`provisional_default`, :func:`search_pending`): the
+    designer shows the paper's setting at once and the searched one when the search is done.
+    """
     def value(robot: Robot) -> Any:
         return search(robot)[p.name]
+
+    value.provisional = lambda robot: search.provisional(robot)[p.name]  # type: ignore[attr-defined]
+    value.pending = lambda robot: search.known(robot) is None  # type: ignore[attr-defined]
     return dataclasses.replace(p, robot_default=value, help=f"{p.help}; default: {why}")
+
+
+class LateSearch:
+    """A search named before it exists (a planner's parameters are declared before its run function and so
+    before its search): ``LateSearch(lambda: SEARCH)`` calls, and answers ``known``/``provisional`` for, SEARCH."""
+
+    def __init__(self, get: Callable[[], Any]):
+        self._get = get
+
+    def __call__(self, robot: Robot) -> Candidate:
+        return self._get()(robot)
+
+    def known(self, robot: Robot) -> Candidate | None:
+        return self._get().known(robot)
+
+    def provisional(self, robot: Robot) -> Candidate:
+        return self._get().provisional(robot)
+
+
+def search_pending(p: Param, robot: Robot) -> bool:
+    """Whether ``p``'s default on ``robot`` is found by a search that has not run yet (in any process)."""
+    pending = getattr(p.robot_default, "pending", None)
+    return bool(pending is not None and pending(robot))
 
 
 def scaled_param(specs: Sequence[Param], name: str, robot: Robot) -> Param:

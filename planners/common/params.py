@@ -65,12 +65,16 @@ class Param:
             out["robot_dependent"] = True
         return out
 
-    def default_for(self, robot: Robot | None) -> float | str:
-        """The default, computed from ``robot`` where the parameter depends on it."""
-        if robot is not None and self.robot_default is not None and self.is_choice:
-            return self.coerce(self.robot_default(robot))
-        if robot is not None and self.robot_default is not None:
-            value = float(self.robot_default(robot))
+    def default_for(self, robot: Robot | None, *, provisional: bool = False) -> float | str:
+        """The default, computed from ``robot`` where the parameter depends on it; with ``provisional``, a
+        default found by planning is not waited for (the paper's setting stands in until it is found)."""
+        fn = self.robot_default
+        if provisional and fn is not None:
+            fn = getattr(fn, "provisional", fn)
+        if robot is not None and fn is not None and self.is_choice:
+            return self.coerce(fn(robot))
+        if robot is not None and fn is not None:
+            value = float(fn(robot))
             if self.min is not None:
                 value = max(value, self.min)
             if self.max is not None:
@@ -117,13 +121,14 @@ class Param:
 
 
 def resolve(specs: Sequence[Param], values: Mapping[str, Any] | None = None, *, robot: Robot | None = None,
-            planner: str = "") -> dict[str, float | int | str]:
+            planner: str = "", provisional: bool = False) -> dict[str, float | int | str]:
     """Every parameter of ``specs`` with defaults filled in and ``values`` validated.
 
     A parameter the user does not set takes the robot's ``[defaults]`` value
     (``Robot.defaults``, from its robot.toml) when it has one, else
     :meth:`Param.default_for`.  A robot default that names a parameter this
     planner does not have is ignored (it is meant for another planner).
+    ``provisional``: defaults found by planning are not waited for (:meth:`Param.default_for`).
     Raises :class:`ParamError` for an unknown name or a bad value.
     """
     specs = params_for(specs, robot)
@@ -141,7 +146,7 @@ def resolve(specs: Sequence[Param], values: Mapping[str, Any] | None = None, *, 
         elif p.name in robot_defaults:
             out[p.name] = _robot_default(p, robot, robot_defaults[p.name], planner)
         else:
-            out[p.name] = p.default_for(robot)
+            out[p.name] = p.default_for(robot, provisional=provisional)
     return out
 
 

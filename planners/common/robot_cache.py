@@ -21,7 +21,9 @@ T = TypeVar("T")
 def per_robot_model(fn: Callable[[Robot], T] | None = None, *, maxsize: int = 256) -> Any:
     """Memoise ``fn(robot)`` per robot model (module docstring); the store is emptied past ``maxsize`` entries.
 
-    Use as ``@per_robot_model`` or ``@per_robot_model(maxsize=16)``; ``wrapper.cache_clear()`` empties it.
+    Use as ``@per_robot_model`` or ``@per_robot_model(maxsize=16)``; ``wrapper.cache_clear()`` empties it,
+    ``wrapper.peek(robot)`` gives the value if it is known (else None) without computing it, ``wrapper.put(robot,
+    value)`` sets it.
     """
     def decorate(fn: Callable[[Robot], T]) -> Callable[[Robot], T]:
         store: dict[int, tuple[object, T]] = {}
@@ -35,7 +37,17 @@ def per_robot_model(fn: Callable[[Robot], T] | None = None, *, maxsize: int = 25
                 entry = store[id(robot.model)] = (robot.model, fn(robot))
             return entry[1]
 
+        def peek(robot: Robot) -> T | None:
+            """The value for ``robot`` if it has been computed, else None (nothing is computed)."""
+            entry = store.get(id(robot.model))
+            return entry[1] if entry is not None and entry[0] is robot.model else None
+
+        def put(robot: Robot, value: T) -> None:
+            """Take ``value`` as the value for ``robot`` (found elsewhere, e.g. by the plan the user saw)."""
+            store[id(robot.model)] = (robot.model, value)
+
         wrapper.cache_clear = store.clear  # type: ignore[attr-defined]
+        wrapper.peek, wrapper.put = peek, put  # type: ignore[attr-defined]
         return wrapper
 
     return decorate if fn is None else decorate(fn)

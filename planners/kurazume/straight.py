@@ -61,7 +61,7 @@ from typing import Any
 import numpy as np
 
 from gait_designer.planners.common.context import PlanContext
-from gait_designer.planners.common.default_search import scaled_param, searched, searched_defaults
+from gait_designer.planners.common.default_search import LateSearch, scaled_param, searched, searched_defaults
 from gait_designer.planners.common.evaluate import support_leg
 from gait_designer.planners.common.footsteps import SIDES
 from gait_designer.planners.common.gait import Motion
@@ -106,7 +106,7 @@ STRAIGHT_PARAMS: tuple[Param, ...] = (
           "radius of the circle of candidate COG moves around the current COG (Fig. 6)", scale="length"),
     searched(Param("height_smoothing", "Height smoothing", 0.1, 0.0, 1.0, 0.01, "s",
                    "time span of the smoothness term of Eq. 19 for the waist-height changes", scale="time"),
-             lambda robot: _DEFAULTS(robot),
+             LateSearch(lambda: _DEFAULTS),
              "the size-scaled span, else the shortest of 1.5, 2 and 3 times it whose plan keeps the ZMP inside"),
 )
 
