@@ -143,11 +143,12 @@ def cmd_sweep(args: argparse.Namespace, request: Request, usage_error: type[Exce
     try:
         from gait_designer.app.explore.checkpoint import load_rows
 
-        done = len(load_rows(ckpt, fingerprint))
-        if done:
-            print(f"resuming from {ckpt}: {done} of {total} points done", file=sys.stderr)
-        progress = Progress(total, done=done, label="sweep")
-        rows = run_sweep(spec, runner, checkpoint=ckpt, fingerprint=fingerprint, on_row=lambda r: progress.update())
+        resumed = load_rows(ckpt, fingerprint)
+        if resumed:
+            print(f"resuming from {ckpt}: {len(resumed)} of {total} points done", file=sys.stderr)
+        progress = Progress(total, done=len(resumed), label="sweep")
+        rows = run_sweep(spec, runner, checkpoint=ckpt, fingerprint=fingerprint, resumed=resumed,
+                         on_row=lambda r: progress.update())
     except KeyboardInterrupt:
         print(f"\ninterrupted; the points done are kept in {ckpt}: run the same command again to resume",
               file=sys.stderr)

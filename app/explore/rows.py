@@ -16,6 +16,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from gait_designer.app.errors import describe_error
 from gait_designer.app.explore.robot_bundle import RobotSource, robot_of
 
 #: the plan file's metrics, in the CONTRACT's order; a plan's further numeric metrics follow, sorted
@@ -84,7 +85,7 @@ def plan_row(index: int, result: Any) -> dict[str, Any]:
 def error_row(index: int, values: Mapping[str, Any], exc: BaseException | str) -> dict[str, Any]:
     """The row of a design that could not be planned: its values and the planner's message."""
     return {"index": index, **dict(values), "warnings": None,
-            "error": exc if isinstance(exc, str) else _one_line(exc)}
+            "error": exc if isinstance(exc, str) else describe_error(exc)}
 
 
 def metric_values(metrics: Mapping[str, Any]) -> dict[str, Any]:
@@ -103,7 +104,7 @@ def _sim_values(robot: Any, result: Any, design: Design) -> dict[str, Any]:
     try:
         check = check_in_physics(robot, result, rate_hz=design.rate_hz, compensation=design.compensation)
     except Exception as exc:  # the plan stands; its physics check could not run
-        return {**dict.fromkeys(SIM_COLUMNS), "sim_fall_cause": f"not simulated: {_one_line(exc)}"}
+        return {**dict.fromkeys(SIM_COLUMNS), "sim_fall_cause": f"not simulated: {describe_error(exc)}"}
     sim = check.to_json()
     peaks = [v for v in (sim.get("peak_torque_ratio") or {}).values() if v is not None]
     return {
@@ -138,8 +139,3 @@ def _plain(value: Any) -> Any:
     if isinstance(value, float) and not math.isfinite(value):
         return None
     return value if isinstance(value, (int, float, bool, str)) else None
-
-
-def _one_line(exc: BaseException) -> str:
-    text = " ".join(str(exc).split())
-    return text or type(exc).__name__

@@ -10,7 +10,7 @@ index.  The same spec gives the same rows on any runner (but the wall time
 from __future__ import annotations
 
 import hashlib
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -62,14 +62,17 @@ def sweep_designs(spec: SweepSpec) -> list[Design]:
 
 
 def run_sweep(spec: SweepSpec, runner: Runner, *, checkpoint: Path | None = None,
-              fingerprint: dict[str, Any] | None = None,
+              fingerprint: dict[str, Any] | None = None, resumed: Sequence[dict[str, Any]] | None = None,
               on_row: Callable[[dict[str, Any]], None] | None = None) -> list[dict[str, Any]]:
-    """Every row of the sweep, sorted by index: those in ``checkpoint`` (a checkpoint of ``fingerprint``) and the
-    rest computed by ``runner``, each appended to the checkpoint as it finishes and passed to ``on_row``."""
+    """Every row of the sweep, sorted by index: those in ``checkpoint`` (a checkpoint of ``fingerprint``; its rows
+    ``resumed`` when the caller has read them already) and the rest computed by ``runner``, each appended to the
+    checkpoint as it finishes and passed to ``on_row``."""
     designs = sweep_designs(spec)
     done: dict[int, dict[str, Any]] = {}
     if checkpoint is not None:
-        done = {int(r["index"]): r for r in load_rows(checkpoint, fingerprint or {}) if "index" in r}
+        if resumed is None:
+            resumed = load_rows(checkpoint, fingerprint or {})
+        done = {int(r["index"]): r for r in resumed if "index" in r}
     todo = [d for d in designs if d.index not in done]
     writer = CheckpointWriter(checkpoint, fingerprint or {}) if checkpoint is not None else None
     try:

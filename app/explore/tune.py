@@ -125,7 +125,8 @@ class Search:
 
     @property
     def done(self) -> bool:
-        return len(self.rows) + len(self._asked) >= self.spec.budget and not self._asked
+        """Every trial of the budget told."""
+        return len(self.rows) >= self.spec.budget
 
     def ask(self, n: int = 1) -> list[Design]:
         """Up to ``n`` new designs (fewer near the end of the budget)."""

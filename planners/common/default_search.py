@@ -108,8 +108,14 @@ def searched_defaults(planner: str, candidates: Callable[[Robot, Sequence[Param]
         return found
 
     def known(robot: Robot) -> Candidate | None:
-        """The setting if this process or an earlier one has found it, else None (nothing is planned)."""
-        return search.peek(robot) or derived_cache.load("defaults", planner, robot)
+        """The setting if this process or an earlier one has found it, else None (nothing is planned); one found
+        on disk is kept in memory from then on."""
+        found = search.peek(robot)
+        if found is None:
+            found = derived_cache.load("defaults", planner, robot)
+            if found is not None:
+                search.put(robot, found)
+        return found
 
     def provisional(robot: Robot) -> Candidate:
         """The setting found, or until then the first candidate (the paper's size-scaled setting), at once."""
@@ -139,8 +145,9 @@ def accept_provisional(planner: str, robot: Robot, plan: GaitPlan) -> bool:
 def searched(p: Param, search: Callable[[Robot], Candidate], why: str) -> Param:
     """``p`` with its robot default taken from ``search``'s setting; ``why`` (the help's end) says how it is found.
 
-    The default also answers without planning (:func:`provisional_default`, :func:`search_pending`): the
-    designer shows the paper's setting at once and the searched one when the search is done.
+    The default also answers without planning (``Param.default_for(robot, provisional=True)``,
+    :func:`search_pending`): the designer shows the paper's setting at once and the searched one when the
+    search is done.
     """
     def value(robot: Robot) -> Any:
         return search(robot)[p.name]

@@ -26,6 +26,8 @@ import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from gait_designer.planners.common.robot_cache import per_robot_model
+
 if TYPE_CHECKING:
     from gait_designer.robots import Robot
 
@@ -56,8 +58,9 @@ def code_key() -> str:
     return digest.hexdigest()
 
 
+@per_robot_model(maxsize=32)
 def robot_key(robot: Robot) -> str:
-    """SHA-256 of the robot's ``robot.toml`` and URDF."""
+    """SHA-256 of the robot's ``robot.toml`` and URDF, once per robot model (an edited file loads a new model)."""
     digest = hashlib.sha256(robot.toml_path.read_bytes() + b"\0")
     digest.update(robot.urdf_path.read_bytes())
     return digest.hexdigest()
