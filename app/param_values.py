@@ -31,8 +31,9 @@ def defaults(spec: Planner, robot: Robot, *, provisional: bool = False) -> dict[
 def searching(spec: Planner, robot: Robot) -> list[str]:
     """The parameters whose default on ``robot`` a search has still to find (the robot's first use here)."""
     from gait_designer.planners.common.default_search import search_pending
+    from gait_designer.planners.common.params import robot_set_defaults
 
-    robot_set = getattr(robot, "defaults", None) or {}
+    robot_set = robot_set_defaults(robot, spec.name)
     return [p.name for p in spec.params if p.name not in robot_set and search_pending(p, robot)]
 
 
@@ -53,12 +54,15 @@ def follow_robot(spec: Planner, values: Mapping[str, Any], old: Robot, new: Robo
                  provisional: bool = False) -> dict[str, Any]:
     """``values`` for robot ``new``: defaults that depend on the robot (its model or its size) follow it unless the
     user changed them; a value outside the new robot's range takes its default."""
+    from gait_designer.planners.common.params import robot_set_defaults
+
     out = dict(values)
+    old_set, new_set = robot_set_defaults(old, spec.name), robot_set_defaults(new, spec.name)
     old_defaults = defaults(spec, old, provisional=provisional)
     new_defaults = defaults(spec, new, provisional=provisional)
     for p in spec.params_for(new):
         dependent = (p.robot_default is not None or bool(p.scale)
-                     or p.name in getattr(old, "defaults", {}) or p.name in getattr(new, "defaults", {}))
+                     or p.name in old_set or p.name in new_set)
         if dependent and out.get(p.name) == old_defaults.get(p.name):
             out[p.name] = new_defaults[p.name]
         elif p.name in out:

@@ -134,6 +134,14 @@ def all_planners() -> list[Planner]:
     return [get_planner(name) for name in available_planners()]
 
 
+def _check_planner_defaults(robot: Robot) -> None:
+    """A robot.toml ``[defaults.<name>]`` table must name a planner (a misspelt one would be silently unused)."""
+    unknown = sorted(set(getattr(robot, "planner_defaults", {})) - set(PLANNER_MODULES))
+    if unknown:
+        raise ParamError(f"{robot.toml_path}: key 'defaults.{unknown[0]}': no planner is called '{unknown[0]}'; "
+                         f"planners: {', '.join(PLANNER_MODULES)}")
+
+
 def plan(robot: Robot | str, planner: str | Planner, values: Mapping[str, Any] | None = None, *,
          on_progress: Callable[[Progress], None] | None = None,
          cancel: threading.Event | None = None) -> GaitPlan:
@@ -150,6 +158,7 @@ def plan(robot: Robot | str, planner: str | Planner, values: Mapping[str, Any] |
     if not isinstance(robot, Robot):
         robot = load_robot(robot)
     spec = planner if isinstance(planner, Planner) else get_planner(planner)
+    _check_planner_defaults(robot)
     start = time.perf_counter()
     params = resolve(spec.params, values, robot=robot, planner=spec.name)
     reused = searched_plan(robot, spec.name, params)

@@ -66,6 +66,8 @@ class Robot:
     servo map ({joint: N m/rad}, used by the simulation's servo model);
     ``defaults`` the ``[defaults]`` table: parameter defaults of this robot
     ({name: number or choice}) that the planners use where the user sets none;
+    ``planner_defaults`` its ``[defaults.<planner>]`` sub-tables ({planner: {name:
+    number or choice}}), one planner's defaults, which take precedence over ``defaults``;
     ``hold`` the ``[hold]`` table: joints outside the legs and the angle [rad]
     the planners hold them at (0 for the others, :attr:`hold_q`); ``limits``
     the ``[limits]`` table (``step_length_max_m``), checked by the planners' evaluation.
@@ -86,6 +88,7 @@ class Robot:
     locked_joints: tuple[str, ...] = ()
     servo_stiffness: dict[str, float] = field(default_factory=dict)
     defaults: dict[str, float | str] = field(default_factory=dict)
+    planner_defaults: dict[str, dict[str, float | str]] = field(default_factory=dict)
     hold: dict[str, float] = field(default_factory=dict)
     limits: dict[str, float] = field(default_factory=dict)
 
@@ -224,7 +227,7 @@ def _build(folder: Path) -> Robot:
     com_height = _positive(toml_path, stand, "stand.com_height", "com_height") if "com_height" in stand else None
     servos = _servos(toml_path, data, set(joint_names))
     stiffness = _servo_stiffness(toml_path, data)
-    defaults = _defaults(toml_path, data)
+    defaults, planner_defaults = _defaults(toml_path, data)
     hold = _hold(toml_path, data, model, joint_names, legs)
     limits = _limits(toml_path, data)
     name = data.get("name", folder.name)
@@ -235,7 +238,7 @@ def _build(folder: Path) -> Robot:
         name=name, folder=folder, toml_path=toml_path, urdf_path=urdf_path, model=model,
         joint_names=joint_names, legs=legs, sole_length=sole_length, sole_width=sole_width,
         stand_com_height=com_height, servos=servos, info=dict(info), locked_joints=locked,
-        servo_stiffness=stiffness, defaults=defaults, hold=hold, limits=limits,
+        servo_stiffness=stiffness, defaults=defaults, planner_defaults=planner_defaults, hold=hold, limits=limits,
     )
 
 
@@ -475,17 +478,21 @@ def _servo_stiffness(path: Path, data: dict[str, Any]) -> dict[str, float]:
             for joint, entry in table.items() if isinstance(entry, dict) and "stiffness_Nm_per_rad" in entry}
 
 
-def _defaults(path: Path, data: dict[str, Any]) -> dict[str, float | str]:
-    """The optional ``[defaults]`` table: planner parameter name → a finite number or a choice name.
-
-    Only the types are checked here; the planners check names and ranges when they apply a default
-    (:func:`gait_designer.planners.common.params.resolve`).
-    """
+def _defaults(path: Path, data: dict[str, Any]) -> tuple[dict[str, float | str], dict[str, dict[str, float | str]]]:
+    """The optional ``[defaults]`` table (parameter name → a finite number or a choice name) and its
+    ``[defaults.<planner>]`` sub-tables (the same, for one planner).  Only the types are checked here; the
+    planners check names and ranges (:func:`gait_designer.planners.common.params.resolve`)."""
     table = _table(path, data, "defaults", required=False)
-    out: dict[str, float | str] = {}
-    for name, value in table.items():
-        ok_number = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-        if not (ok_number or (isinstance(value, str) and value)):
-            raise RobotError(f"expected a number or a choice name, got {value!r}", path=path, key=f"defaults.{name}")
-        out[name] = value if isinstance(value, str) else float(value)
-    return out
+    flat = {name: _default_value(path, f"defaults.{name}", value)
+            for name, value in table.items() if not isinstance(value, dict)}
+    per_planner = {planner: {name: _default_value(path, f"defaults.{planner}.{name}", value)
+                             for name, value in sub.items()}
+                   for planner, sub in table.items() if isinstance(sub, dict)}
+    return flat, per_planner
+
+
+def _default_value(path: Path, key: str, value: Any) -> float | str:
+    ok_number = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    if not (ok_number or (isinstance(value, str) and value)):
+        raise RobotError(f"expected a number or a choice name, got {value!r}", path=path, key=key)
+    return value if isinstance(value, str) else float(value)

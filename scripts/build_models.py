@@ -160,6 +160,17 @@ def _toml_value(v: object) -> str:
     return str(v)
 
 
+def _comment(text: str) -> list[str]:
+    """``text`` as ``#`` comment lines of at most 100 characters (none for empty text)."""
+    out, line = [], "#"
+    for w in text.split():
+        if len(line) + len(w) > 100:
+            out.append(line)
+            line = "#"
+        line += " " + w
+    return out + ([line] if line != "#" else [])
+
+
 def toml_text(model: RobotModel, com_height: float | None) -> str:
     """The ``robot.toml`` of a generated model; ``com_height`` [m] fills ``[stand]``."""
     spec = model.spec
@@ -180,18 +191,15 @@ def toml_text(model: RobotModel, com_height: float | None) -> str:
         out += ["[limits]", "# walking limits the papers report (a plan beyond them warns)"]
         out += [f"{k} = {_toml_value(v)}" for k, v in spec.limits.items()]
         out.append("")
+    for planner, (values, why) in spec.planner_defaults.items():
+        out += [f"[defaults.{planner}]", *_comment(why)]
+        out += [f"{k} = {_toml_value(v)}" for k, v in values.items()]
+        out.append("")
     out += ["[info]", "# figures as published (display and tests only; the model's own are computed from the URDF)",
             f"title = {_toml_value(spec.title)}", f"dof = {spec.dof}"]
     out += [f"{k} = {_toml_value(v)}" for k, v in spec.info.items()]
     out += [f"servo_model = {_toml_value(spec.servo.model)}", ""]
-    if spec.servo_note:
-        words, line = spec.servo_note.split(), "#"
-        for w in words:
-            if len(line) + len(w) > 100:
-                out.append(line)
-                line = "#"
-            line += " " + w
-        out.append(line)
+    out += _comment(spec.servo_note)
     for entry in servo_map(model):
         out.append(f"[servos.{entry['joint']}]")
         out += [f"{k} = {_toml_value(v)}" for k, v in entry.items() if k != "joint"]

@@ -176,6 +176,9 @@ class RobotSpec:
     head: HeadSpec | None = None
     servo_note: str = ""
     limits: dict[str, float] = field(default_factory=dict)   # robot.toml [limits]: walking limits from the papers
+    # robot.toml [defaults.<planner>]: settings that walk in MuJoCo where the paper's setting falls
+    # (found by `python scripts/physics_defaults.py`; each entry says what fell and what walks)
+    planner_defaults: dict[str, tuple[dict[str, float | str], str]] = field(default_factory=dict)
 
 
 def box(name: str, kind: str, size: tuple[float, float, float], xyz: tuple[float, float, float],
@@ -207,7 +210,17 @@ _ARM_RANGES = {"shoulder_pitch": (-120, 120), "shoulder_roll": (-10, 100), "shou
 _HEAD_RANGES = {"head_pan": (-90, 90), "head_tilt": (-30, 45)}
 _PAPER = "Furuta et al., Table 1"
 
+# robot.toml [defaults.<planner>]: where a planner's default falls in MuJoCo, the setting that walks, found by
+# `python scripts/physics_defaults.py` (it walks 4, 8 and 12 steps from tables at 50 and 100 Hz, and so do the
+# settings next to it); each entry says what fell and why
+_HOVER = ("vip: at the paper's swing timing the stance hip roll gives way a few degrees, the swing sole, a "
+          "millimetre or two above the floor for the last fifth of the step, scuffs and lands early and short")
+
 MK1 = RobotSpec(
+    planner_defaults={
+        "vip": ({"swing_dwell": 0.09}, f"{_HOVER}: 0.78-0.88 of the distance; hovering 9 % of the single support at "
+                "each end walks 0.96-0.98 of it"),
+    },
     name="mk1", title="ESYS humanoid Mk.1 (1996): lower body, FRP frame, remote brain", dof=10,
     info={"height_m": 0.325, "leg_length_m": 0.281, "mass_kg": 1.286, "source": _PAPER},
     servo=_rc(8.0, 0.050, 1.5),
@@ -226,6 +239,16 @@ MK1 = RobotSpec(
 )
 
 MK2 = RobotSpec(
+    planner_defaults={
+        "final-states": ({"lateral_lean": 9.0, "lateral_rate": 70.0},
+                         "Table 2's Mk.3 lateral states (12.5 deg, 109 deg/s) rock Mk.2 over a sole's edge at 4.5 s; "
+                         "its own lateral pendulum's (Eq. 25: 9 deg, 78 deg/s at 0.6 s) walk, and 9 deg, 70 deg/s "
+                         "is the middle of the settings that walk (0.99 of the distance at worst)"),
+        "double-support": ({"final_state": "54mm"},
+                           "with Table 3's 34 mm row Mk.2 covers 0.86 of the distance from a 50 Hz table; the "
+                           "54 mm row walks 0.97 of it (Mk.2 is marginal on its servos: double-support ratios "
+                           "0.03 either side fall in longer walks; the paper walked it statically only)"),
+    },
     name="mk2", title="ESYS humanoid Mk.2: upper body, large arms, hip yaw, CFRP (static walk)", dof=19,
     info={"height_m": 0.380, "leg_length_m": 0.229, "mass_kg": 2.500, "source": _PAPER},
     servo=_rc(9.5, 0.052, 1.8),
@@ -260,6 +283,12 @@ MK2 = RobotSpec(
 )
 
 MK3 = RobotSpec(
+    planner_defaults={
+        "final-states": ({"final_state": "54mm"},
+                         "Table 3's 34 mm row covers 0.80 of the distance from a 50 Hz table (the swing sole travels "
+                         "its last 40 mm about a millimetre above the floor and lands short); the 54 mm row, also "
+                         "at the paper's 0.6 s, walks 0.98 of it"),
+    },
     name="mk3", title="ESYS humanoid Mk.3: lower body, 6-DOF legs with intersecting hip and ankle axes", dof=12,
     info={"height_m": 0.303, "leg_length_m": 0.211, "mass_kg": 1.400, "sole_m": "0.075 x 0.060",
           "source": _PAPER + "; sole 6 x 7.5 cm from sec. 2.2"},
@@ -276,6 +305,15 @@ MK3 = RobotSpec(
 )
 
 MK4 = RobotSpec(
+    planner_defaults={
+        "vip": ({"swing_dwell": 0.1}, f"{_HOVER}: 0.63-0.80 of the distance; hovering walks 0.98 of it"),
+        "final-states": ({"step_period": 0.7, "lateral_lean": 14.0, "lateral_rate": 110.0},
+                         "at 0.6 s Table 2's Mk.3 lateral states (12.5 deg, 109 deg/s) are a knife edge on Mk.4: "
+                         "at 105 or 110 deg/s, or played at the plan's 100 Hz, the lateral rocking grows until it "
+                         "tips over a sole's outer edge (4.8-6.4 s); its upper body is heavier on the same servos. "
+                         "At 0.7 s with 14 deg, 110 deg/s it walks 1.00 of the distance at worst, and so do the "
+                         "settings next to it"),
+    },
     name="mk4", title="ESYS humanoid Mk.4: Mk.3 legs with wider ranges, upper body, arms, CCD camera head", dof=23,
     info={"height_m": 0.363, "leg_length_m": 0.209, "mass_kg": 2.000, "source": _PAPER},
     servo=_rc(9.5, 0.046, 1.8),
@@ -301,6 +339,9 @@ MK4 = RobotSpec(
 )
 
 MK5 = RobotSpec(
+    planner_defaults={
+        "vip": ({"swing_dwell": 0.1}, f"{_HOVER}: 0.66-0.82 of the distance; hovering walks 0.97 of it"),
+    },
     # Furuta et al. Sec. 2: Mk.5 "walks with a 0.7 s period and a 50 mm maximum step"
     limits={"step_length_max_m": 0.05},
     name="mk5", title="ESYS humanoid Mk.5 (2000): full body, two arms, stereo camera head, SAGE CPU", dof=24,
@@ -327,6 +368,11 @@ MK5 = RobotSpec(
 # HOAP-1 joints are DC motors with reduction gears; the model's actuator boxes carry the
 # joint-module masses.  The servo map stands for a rebuild with bus servos.
 HOAP1 = RobotSpec(
+    planner_defaults={
+        "final-states": ({"lateral_lean": 9.5, "lateral_rate": 78.0},
+                         "Table 2's Mk.3 lateral states (12.5 deg, 109 deg/s) rock HOAP-1 over its left sole's outer "
+                         "edge at 5.3 s; its own lateral pendulum's (Eq. 25 at 0.6 s) walk 0.97 of the distance"),
+    },
     name="hoap1", title="Fujitsu HOAP-1 (Kurazume et al.): 6-DOF legs, 4-DOF arms", dof=20,
     info={"height_m": 0.48, "leg_length_m": 0.235, "mass_kg": 6.0,
           "source": "Kurazume et al. (HOAP-1: 0.48 m, 6 kg, 20 DOF)",

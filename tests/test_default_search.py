@@ -12,6 +12,7 @@ import pytest
 
 from gait_designer.planners import available_planners, get_planner, plan, resolve
 from gait_designer.planners.common.default_search import DEFAULT_MARGIN, clean_margin, first_clean
+from gait_designer.planners.common.params import robot_set_defaults
 from gait_designer.planners.furuta import robot_defaults as rd
 from gait_designer.robots import SHIPPED_ROBOTS, load_robot
 
@@ -26,7 +27,8 @@ def test_the_shipped_robots_keep_the_papers_settings(name):
         spec = get_planner(planner)
         paper = next(iter(candidates(robot, spec.params)))
         got = resolve(spec.params, {}, robot=robot, planner=planner)
-        assert {k: got[k] for k in paper} == paper, planner
+        searched = [k for k in paper if k not in robot_set_defaults(robot, planner)]   # not set by the robot.toml
+        assert {k: got[k] for k in searched} == {k: paper[k] for k in searched}, planner
         assert clean_margin(robot, plan(robot, planner)) >= 0.0, planner
 
 

@@ -176,3 +176,46 @@ def test_the_designer_starts_a_robot_at_its_robot_toml_defaults(tmp_path):
     values = defaults(get_planner("sway"), robot)
     assert values["step_length"] == 0.03 and values["step_period"] == 0.8
     assert defaults(get_planner("sway"), load_robot("mk3"))["step_length"] == 0.04
+
+
+def test_a_planners_own_robot_toml_defaults_take_precedence_for_that_planner_only(tmp_path):
+    """``[defaults.<planner>]`` sets one planner's defaults over ``[defaults]``; other planners keep ``[defaults]``."""
+    import shutil
+
+    from gait_designer.planners import get_planner
+    from gait_designer.planners.common.params import resolve
+    from gait_designer.robots import load_robot
+
+    folder = tmp_path / "bot"
+    shutil.copytree(load_robot("mk3").folder, folder)
+    toml = folder / "robot.toml"
+    toml.write_text(toml.read_text() + "\n[defaults]\nstep_period = 0.8\n\n[defaults.vip]\nstep_period = 0.7\n"
+                    "lateral_length_ratio = 1.5\n")
+    robot = load_robot(folder)
+    assert robot.planner_defaults["vip"] == {"step_period": 0.7, "lateral_length_ratio": 1.5}
+    vip = resolve(get_planner("vip").params, {}, robot=robot, planner="vip")
+    assert (vip["step_period"], vip["lateral_length_ratio"]) == (0.7, 1.5)
+    assert resolve(get_planner("vip").params, {"step_period": 0.9}, robot=robot, planner="vip")["step_period"] == 0.9
+    assert resolve(get_planner("final-states").params, {}, robot=robot, planner="final-states")["step_period"] == 0.8
+
+
+@pytest.mark.parametrize(("block", "key", "words"), [
+    ("[defaults.vip]\nsway_width = 0.02\n", "defaults.vip.sway_width", "has no parameter"),
+    ("[defaults.vip]\nstep_period = 9.0\n", "defaults.vip.step_period", "out of range"),
+    ("[defaults.vip]\nstep_period = true\n", "defaults.vip.step_period", "number or a choice"),
+    ("[defaults.vipp]\nstep_period = 0.7\n", "defaults.vipp", "no planner is called"),
+])
+def test_bad_planner_defaults_name_the_key(tmp_path, block, key, words):
+    import shutil
+
+    from gait_designer.planners import plan
+    from gait_designer.planners.errors import PlannerError
+    from gait_designer.robots import RobotError, load_robot
+
+    folder = tmp_path / "bot"
+    shutil.copytree(load_robot("mk3").folder, folder)
+    toml = folder / "robot.toml"
+    toml.write_text(toml.read_text() + "\n" + block)
+    with pytest.raises((RobotError, PlannerError)) as err:
+        plan(load_robot(folder), "vip", {"n_steps": 2})
+    assert key in str(err.value) and words in str(err.value)

@@ -9,10 +9,17 @@ at each landing (the COP runs to a sole edge for a few control periods,
 which the planned ZMP never does), and the COP is that of the contact
 forces, which include the landing impacts.
 
-The robot × planner matrix plays each planner's defaults with ``n_steps = 4``
-(start, two steps, stop: the whole matrix of 8-step walks takes minutes; the
-8-step table is in the benchmark ``python -m benchmarks simulation``).
-Known failures are strict xfails with their physical cause (see ``KNOWN``).
+The robot × planner matrix plays each planner's default plan as the servo
+table ``gait-designer export`` writes (50 Hz, compliance feed-forward on):
+every one walks at least 0.9 of its planned distance with its COP within
+35 mm rms of the plan's ZMP (measured: 6-31 mm) — where the paper's setting
+falls, with the robot.toml's ``[defaults.<planner>]`` (eight entries on the
+six robots, found by ``scripts/physics_defaults.py``, each saying why and
+each checked to be needed).  The whole table, compensation
+on and off: ``python -m benchmarks.bench_sim_matrix``.  One pair cannot
+walk and is checked to fall for its stated reason: strategy IV on Mk.2,
+whose toe phase asks its ankle-pitch servos 1.2× their stall torque (the
+paper walked Mk.2 statically only).
 """
 from __future__ import annotations
 
@@ -29,15 +36,8 @@ COP_ZMP_RMS_BOUND = 0.010   # [m] measured 0.0081 (mk3 sway)
 COP_ZMP_MAX_BOUND = 0.040   # [m] measured 0.031
 MATRIX_RMS_BOUND = 0.035    # [m] every walking matrix entry (measured up to ~0.03: vip, multiphase)
 PLANNERS = ("sway", "straight", "vip", "final-states", "double-support", "multiphase", "preview")
-VIP_SHORT = ("vip (n_steps 4) covers 0.64-0.79 of its distance on mk1/mk4/mk5: Eq. 11's sin² knee flexion leaves the "
-             "swing sole 0-2 mm above the floor for the last ~90 ms of a step while it still moves forward; with the "
-             "stance hip roll at its torque cap the waist rolls ~1.7 deg more to the swing side, the toe scuffs and "
-             "the foot lands 70-110 ms early and 5-27 mm short (mk3, hoap1: <= 40 ms, they walk)")
-KNOWN: dict[tuple[str, str], str] = {
-    ("vip", "mk1"): VIP_SHORT, ("vip", "mk4"): VIP_SHORT, ("vip", "mk5"): VIP_SHORT,
-    ("final-states", "mk4"): ("the same low swing sole as vip: the foot lands 0-150 ms early and up to 20 mm short, "
-                              "each short landing leaves the next stance behind the plan and the torso tilt grows "
-                              "step by step; the plan's own ZMP margin is 17.8 mm"),
+CANNOT_WALK: dict[tuple[str, str], str] = {
+    ("multiphase", "mk2"): "l_ankle_pitch beyond its servo's stall torque",
 }
 
 
@@ -149,20 +149,67 @@ def test_sway_without_iterations_and_without_sway_falls(mk3):
 def _matrix_cases():
     for robot in SHIPPED_ROBOTS:
         for name in PLANNERS:
-            reason = KNOWN.get((name, robot))
-            marks = [pytest.mark.xfail(strict=True, reason=reason)] if reason else []
-            yield pytest.param(robot, name, marks=marks, id=f"{robot}-{name}")
+            if (name, robot) not in CANNOT_WALK:
+                yield pytest.param(robot, name, id=f"{robot}-{name}")
 
 
 @pytest.mark.parametrize(("robot_name", "planner"), list(_matrix_cases()))
 def test_every_planner_walks_every_robot_with_compensation(robot_name, planner):
+    from gait_designer.app.physics_check import check_in_physics
     from gait_designer.planners import plan
 
     robot = load_robot(robot_name)
-    res = simulate_plan(robot, plan(robot, planner, {"n_steps": 4}), feedforward=True)
+    res = check_in_physics(robot, plan(robot, planner), rate_hz=50.0).result
     info = res.to_json()
     assert res.walked and res.distance_ratio >= 0.9, info
     assert res.cop_zmp_rms < MATRIX_RMS_BOUND, info
+
+
+def _physics_defaults():
+    for name in SHIPPED_ROBOTS:
+        for planner in load_robot(name).planner_defaults:
+            yield pytest.param(name, planner, id=f"{name}-{planner}")
+
+
+@pytest.mark.parametrize(("robot_name", "planner"), list(_physics_defaults()))
+def test_each_robot_toml_planner_default_is_needed(robot_name, planner):
+    """Every ``[defaults.<planner>]`` of a shipped robot.toml is a finding: without it the paper's setting, or one
+    within 4 % of it in a value the entry sets, does not walk its exported table in a walk of 4, 8 or 12 steps at
+    50 or 100 Hz (what ``scripts/physics_defaults.py`` asks of a setting) — it falls, covers less than 0.9 of the
+    planned distance or leaves the planned ZMP by 35 mm rms."""
+    import dataclasses
+
+    from gait_designer.app.physics_check import check_in_physics
+    from gait_designer.planners import get_planner, plan
+    from gait_designer.planners.common.params import resolve
+
+    robot = load_robot(robot_name)
+    entry = robot.planner_defaults[planner]
+    paper = dataclasses.replace(robot, planner_defaults={k: v for k, v in robot.planner_defaults.items()
+                                                         if k != planner})
+    values = resolve(get_planner(planner).params, {}, robot=paper, planner=planner)
+    settings = [{}] + [{key: values[key] * f} for key in entry if isinstance(values[key], float) and values[key]
+                       for f in (0.96, 1.04)]
+    for setting in settings:
+        for n_steps in (8, 4, 12):
+            p = plan(paper, planner, {**setting, "n_steps": n_steps})
+            for rate in (50.0, 100.0):
+                res = check_in_physics(paper, p, rate_hz=rate).result
+                if not (res.walked and res.distance_ratio >= 0.9 and res.cop_zmp_rms < MATRIX_RMS_BOUND):
+                    return
+    pytest.fail(f"{robot_name} {planner} walks every run without its robot.toml [defaults.{planner}]")
+
+
+@pytest.mark.parametrize(("planner", "robot_name"), list(CANNOT_WALK))
+def test_a_default_plan_beyond_the_servos_warns_and_falls(planner, robot_name):
+    """The plan says which servo it overloads, and the physics check agrees: the robot falls."""
+    from gait_designer.app.physics_check import check_in_physics
+    from gait_designer.planners import plan
+
+    robot = load_robot(robot_name)
+    p = plan(robot, planner)
+    assert any(CANNOT_WALK[(planner, robot_name)] in w for w in p.warnings), p.warnings
+    assert check_in_physics(robot, p, rate_hz=50.0).result.fell
 
 
 def test_to_json_has_exactly_the_contract_keys(mk3, sway_mk3):

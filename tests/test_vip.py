@@ -102,3 +102,35 @@ def test_bad_input(mk3):
         plan(mk3, "vip", {"step_period": 0.05})
     with pytest.raises(InfeasiblePlanError, match="lean"):
         plan(mk3, "vip", {"sigma": 1.5, "n_steps": 20, "step_length": 0.08})
+
+
+def _single_supports(p):
+    """(side, first, last) sample indices of each single support of plan ``p``."""
+    out, start = [], 0
+    for k in range(1, len(p.support) + 1):
+        if k == len(p.support) or p.support[k] != p.support[start]:
+            if p.support[start] != "double":
+                out.append((p.support[start], start, k - 1))
+            start = k
+    return out
+
+
+@pytest.mark.parametrize("dwell", [0.1, 0.15])
+def test_swing_dwell_hovers_at_both_ends_and_keeps_the_lift_and_the_footsteps(mk3, walk, dwell):
+    """``swing_dwell``: in the first and last ``dwell`` of each steady single support the swing sole does not move
+    forward; it is never lower than Eq. 11's lift (the plan without the dwell) and the walk lands where it did."""
+    hover = plan(mk3, "vip", {"n_steps": 8, "swing_dwell": dwell})
+    land = np.array([(f.x, f.y) for f in hover.footsteps])
+    assert np.abs(land - np.array([(f.x, f.y) for f in walk.footsteps])).max() < 1e-9
+    supports = _single_supports(hover)
+    assert len(supports) == 8
+    for sup, i0, i1 in supports[2:-2]:
+        sw = "right" if sup == "left" else "left"
+        t, x = hover.t[i0:i1 + 1], hover.feet[sw][i0:i1 + 1, 0]
+        s = (t - t[0]) / (t[-1] - t[0] + hover.dt)
+        # the sagittal 5-link geometry holds the ankle; the legs' roll moves the sole by a fraction of a millimetre
+        assert np.ptp(x[s < dwell - 1e-9]) < 5e-4 and np.ptp(x[s > 1 - dwell + 1e-9]) < 5e-4
+        assert np.ptp(x) > 0.05                     # it does step (two 40 mm steps from behind to ahead)
+        z_hover, z_paper = hover.feet[sw][i0:i1 + 1, 2], walk.feet[sw][i0:i1 + 1, 2]
+        # the 5-link ankle keeps Eq. 11's height; the robot's sole only ever gains clearance, by < 2 mm
+        assert (z_hover - z_paper).min() > -1e-4 and (z_hover - z_paper).max() < 0.002 and z_paper.max() > 0.01

@@ -28,6 +28,7 @@ package, so every planner is judged by the same code:
 
 Warnings, in words: the ZMP outside the support polygon (when, by how much),
 joints beyond their range or speed limit (which, when, value against limit),
+servos asked more than 1.1 × their stall torque (which, when, torque against stall),
 soles the joints do not bring to their planned place (unreachable targets,
 stretched knees; also the metric ``sole_error_max_m``), and whatever the
 planner reported.
@@ -53,6 +54,7 @@ from gait_designer.robots.zmp import zmp_from_com
 
 ZMP_TOLERANCE = 1e-4      # [m] the ZMP may touch the polygon's edge by this much before a warning
 SOLE_TOLERANCE = 1e-3     # [m] a sole farther than this from its planned place is reported
+OVERLOAD = 1.1            # a joint torque above this multiple of its servo's stall torque is reported
 MAX_REPORTS = 4           # intervals reported per kind of violation; the rest are counted
 
 
@@ -131,6 +133,28 @@ def joint_warnings(robot: Robot, t: np.ndarray, q: np.ndarray, qdot: np.ndarray)
                 return f"{_fmt_interval(t, i0, i1)}: {abs(qdot[k, j]):.2f} rad/s vs {vmax[j]:.2f} rad/s"
 
             out += _interval_warnings(np.abs(qdot[:, j]) > vmax[j] + 1e-9, f"{name} faster than its limit", faster)
+    return out
+
+
+def torque_warnings(robot: Robot, t: np.ndarray, tau: np.ndarray) -> list[str]:
+    """Words for servos the walk asks more than ``OVERLOAD`` × their stall torque (``tau`` (N, J) [N m]).
+
+    A position servo cannot give more than its stall torque: beyond it the
+    joint gives way and the robot does not follow the plan (a stall figure is
+    nominal, so 10 % over it is reported, not the first newton-millimetre).
+    """
+    out = []
+    for joint, servo in robot.servos.items():
+        if joint not in robot.joint_names or servo.stall_torque_Nm <= 0:
+            continue
+        load = np.abs(tau[:, robot.column(joint)])
+        stall = servo.stall_torque_Nm
+
+        def beyond(i0: int, i1: int, load: np.ndarray = load, stall: float = stall) -> str:
+            k = i0 + int(np.argmax(load[i0:i1 + 1]))
+            return f"{_fmt_interval(t, i0, i1)}: {load[k]:.2f} N m vs {stall:.2f} N m ({load[k] / stall:.2f}×)"
+
+        out += _interval_warnings(load > OVERLOAD * stall, f"{joint} beyond its servo's stall torque", beyond)
     return out
 
 
@@ -273,7 +297,7 @@ def evaluate(robot: Robot, motion: Motion, *, planner: str, params: dict[str, An
     soles, sole_miss = sole_warnings(t, feet, walk.soles)
     metrics["sole_error_max_m"] = sole_miss
     warnings = list(motion.warnings) + zmp_warnings(t, margin, support) + joint_warnings(robot, t, q, qdot) + soles
-    warnings += limit_warnings(robot, motion.footsteps)
+    warnings += torque_warnings(robot, t, tau) + limit_warnings(robot, motion.footsteps)
     return GaitPlan(
         robot=robot.name, planner=planner, params=dict(params), dt=dt, t=t, com=com, zmp_ref=zmp_ref, zmp=zmp,
         base=base, feet=feet, support=support, joint_names=tuple(robot.joint_names), q=q, warnings=warnings,

@@ -124,10 +124,12 @@ def resolve(specs: Sequence[Param], values: Mapping[str, Any] | None = None, *, 
             planner: str = "", provisional: bool = False) -> dict[str, float | int | str]:
     """Every parameter of ``specs`` with defaults filled in and ``values`` validated.
 
-    A parameter the user does not set takes the robot's ``[defaults]`` value
-    (``Robot.defaults``, from its robot.toml) when it has one, else
-    :meth:`Param.default_for`.  A robot default that names a parameter this
-    planner does not have is ignored (it is meant for another planner).
+    A parameter the user does not set takes the robot's ``[defaults.<planner>]``
+    value (``Robot.planner_defaults``, from its robot.toml) when it has one,
+    else its ``[defaults]`` value (``Robot.defaults``), else
+    :meth:`Param.default_for`.  A ``[defaults]`` value that names a parameter
+    this planner does not have is ignored (it is meant for another planner);
+    one in ``[defaults.<planner>]`` is an error naming the key.
     ``provisional``: defaults found by planning are not waited for (:meth:`Param.default_for`).
     Raises :class:`ParamError` for an unknown name or a bad value.
     """
@@ -138,25 +140,39 @@ def resolve(specs: Sequence[Param], values: Mapping[str, Any] | None = None, *, 
     if unknown:
         where = f" of planner '{planner}'" if planner else ""
         raise ParamError(f"unknown parameter '{unknown[0]}'{where}; known: {', '.join(by_name)}")
+    own = (getattr(robot, "planner_defaults", None) or {}).get(planner, {})
+    stray = sorted(set(own) - set(by_name))
+    if stray:
+        where = getattr(robot, "toml_path", "robot.toml")
+        raise ParamError(f"{where}: key 'defaults.{planner}.{stray[0]}': planner '{planner}' has no parameter "
+                         f"'{stray[0]}'; known: {', '.join(by_name)}")
     robot_defaults = getattr(robot, "defaults", None) or {}
     out: dict[str, float | int | str] = {}
     for p in specs:
         if p.name in values:
             out[p.name] = p.coerce(values[p.name], planner=planner)
+        elif p.name in own:
+            out[p.name] = _robot_default(p, robot, own[p.name], planner, key=f"defaults.{planner}.{p.name}")
         elif p.name in robot_defaults:
-            out[p.name] = _robot_default(p, robot, robot_defaults[p.name], planner)
+            out[p.name] = _robot_default(p, robot, robot_defaults[p.name], planner, key=f"defaults.{p.name}")
         else:
             out[p.name] = p.default_for(robot, provisional=provisional)
     return out
 
 
-def _robot_default(p: Param, robot: Robot | None, value: Any, planner: str) -> float | int | str:
-    """A default from the robot.toml's ``[defaults]`` table, validated like a user's value."""
+def robot_set_defaults(robot: Robot | None, planner: str) -> dict[str, float | str]:
+    """The defaults ``robot``'s robot.toml sets for ``planner``: ``[defaults]`` updated by ``[defaults.<planner>]``."""
+    return {**(getattr(robot, "defaults", None) or {}),
+            **(getattr(robot, "planner_defaults", None) or {}).get(planner, {})}
+
+
+def _robot_default(p: Param, robot: Robot | None, value: Any, planner: str, *, key: str) -> float | int | str:
+    """A default from the robot.toml's ``[defaults]`` table (``key``), validated like a user's value."""
     try:
         return p.coerce(value, planner=planner)
     except ParamError as exc:
         where = getattr(robot, "toml_path", "robot.toml")
-        raise ParamError(f"{where}: key 'defaults.{p.name}': {exc}") from None
+        raise ParamError(f"{where}: key '{key}': {exc}") from None
 
 
 SIZE_BAND = (0.15, 0.30)   # [m] leg lengths (hip centre to sole) the defaults and ranges are chosen for

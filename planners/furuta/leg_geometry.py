@@ -15,7 +15,8 @@ its knee: :func:`inner_angle`, :func:`hip_distance`, :func:`support_angles`
 above the ankle); :func:`turn_leg` and :func:`swing_in_own_frame` re-express a
 leg in a frame turned about the vertical (the swing leg of a turning walk
 keeps the models' posture in the world); :func:`support_link_angles` reads a
-standing leg's link angles from the waist in closed form.
+standing leg's link angles from the waist in closed form; :func:`hovering_swing`
+re-times the swing ankle's forward travel, keeping its height.
 
 Lengths [m], angles [rad], arrays batched over N frames.
 """
@@ -241,3 +242,34 @@ def require_hip_yaw(robot: Robot, turn: float) -> None:
     if turn and any("hip_yaw" not in leg_layout(robot, s).columns for s in SIDES):
         raise InfeasiblePlanError(f"robot '{robot.name}' has no hip yaw joints: it cannot turn; set turn=0")
 
+
+
+def hovering_swing(sup: LegLayout, sw: LegLayout, theta: np.ndarray, s: np.ndarray, dwell: float) -> np.ndarray:
+    """``theta (N, 5)`` with the swing leg (θ4, θ5) re-solved so that its ankle hovers, still, for the first and
+    last ``dwell`` of the single support: the same height as ``theta``'s in every frame (the lift of Eq. 11),
+    the forward travel re-timed to the smoothstep 10u³ − 15u⁴ + 6u⁵ of u = (s − dwell)/(1 − 2 dwell) (no speed
+    and no acceleration at either end).  ``s (N,)`` the phase t/T ∈ [0, 1] of each frame.
+
+    With straight legs at the support exchange (Eq. 10) the swing sole can only rise as the fourth power of the
+    time from lift-off (its height goes as the square of the knee flexion, Eq. 11's sin²), so with the paper's
+    timing it travels the last fifth of its way a millimetre or two above the floor: a servo that gives way by
+    that much scuffs it and the foot lands early and short.  Hovering lands it where it was planned to.  In the
+    sagittal 5-link geometry (hip above the support ankle by the shank and thigh vectors, the swing ankle below
+    the hip by its thigh and shank vectors), the swing leg from the hip–ankle vector by the cosine rule, knee
+    forward.
+    """
+    t1, t2, t4, t5 = theta[:, 0], theta[:, 1], theta[:, 3], theta[:, 4]
+    hip_x = sup.shank * np.sin(t1) + sup.thigh * np.sin(t2)
+    hip_z = sup.shank * np.cos(t1) + sup.thigh * np.cos(t2)
+    ankle_x = hip_x + sw.thigh * np.sin(t4) + sw.shank * np.sin(t5)
+    ankle_z = hip_z - sw.thigh * np.cos(t4) - sw.shank * np.cos(t5)
+    u = np.clip((np.asarray(s, dtype=float) - dwell) / (1.0 - 2.0 * dwell), 0.0, 1.0)
+    x = ankle_x[0] + (ankle_x[-1] - ankle_x[0]) * u ** 3 * (10.0 - 15.0 * u + 6.0 * u * u)
+    vx, vz = x - hip_x, ankle_z - hip_z
+    r = np.minimum(np.hypot(vx, vz), (sw.thigh + sw.shank) * (1.0 - 1e-12))
+    lean = np.arctan2(vx, -vz)
+    at_hip = np.arccos(np.clip((sw.thigh ** 2 + r * r - sw.shank ** 2) / (2.0 * sw.thigh * r), -1.0, 1.0))
+    at_ankle = np.arccos(np.clip((sw.shank ** 2 + r * r - sw.thigh ** 2) / (2.0 * sw.shank * r), -1.0, 1.0))
+    out = np.array(theta, dtype=float, copy=True)
+    out[:, 3], out[:, 4] = lean + at_hip, lean - at_ankle
+    return out

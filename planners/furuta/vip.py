@@ -55,6 +55,16 @@ cannot supply shows up as a ZMP far outside the feet):
 * The support exchange itself is an impact of the compass-gait kind (the
   hip's vertical speed reverses); its sample is labelled double support.
 
+An addition, off by default (``swing_dwell`` = 0 is the paper's timing): with
+straight legs at the exchange the swing sole rises only as the fourth power
+of the time from lift-off, so it travels the last fifth of its way a
+millimetre or two above the floor.  ``swing_dwell`` > 0 re-times its forward
+travel so that it hovers, still, at both ends of the single support (the
+same height profile; :func:`planners.furuta.leg_geometry.hovering_swing`).  In
+MuJoCo this is what makes Mk.1, Mk.4 and Mk.5 walk their whole distance:
+their stance hip roll gives way by a few degrees, the low sole scuffs and
+lands 70–110 ms early and up to 27 mm short (their robot.toml sets 0.1).
+
 Walk: a double support of one period (the weight shift: both legs move as a
 parallelogram from rest to the first step's initial state, a quintic so the
 ZMP has no jump), the n steps (left foot first), and a final double support
@@ -85,7 +95,14 @@ from gait_designer.planners.furuta.footprints import (
     zmp_in_world,
 )
 from gait_designer.planners.furuta.joint_solving import base_on_support, single_support_joints, sole_pose
-from gait_designer.planners.furuta.leg_geometry import SIDES, leg_layout, other, require_hip_yaw, side_sign
+from gait_designer.planners.furuta.leg_geometry import (
+    SIDES,
+    hovering_swing,
+    leg_layout,
+    other,
+    require_hip_yaw,
+    side_sign,
+)
 from gait_designer.planners.furuta.robot_defaults import vip_candidates
 from gait_designer.planners.furuta.twin import on_twin
 from gait_designer.planners.furuta.walk_assembly import PhaseMotion, assemble, feet_together, label_double
@@ -109,6 +126,9 @@ PARAMS: tuple[Param, ...] = (
     Param("ramp_steps", "Ramp steps", 2, 1, 8, 1, "",
           "steps to start (σ > 1 from standing) and to stop (σ down to 0)", integer=True),
     Param("theta5s", "θ5s", 30.0, 0.0, 70.0, 1.0, "deg", "swing-knee flexion amplitude θ5s of Eq. 11"),
+    Param("swing_dwell", "Swing dwell", 0.0, 0.0, 0.2, 0.01, "",
+          "share of the single support at each end in which the swing sole hovers without travelling forward (an "
+          "addition to Eqs. 10-11; 0 = the paper's timing)"),
     searched(Param("lateral_length_ratio", "Lateral length", 1.7, 0.5, 3.0, 0.05, "",
                    "virtual lateral pendulum length / the robot's equivalent length (Eq. 28)"), _DEFAULTS, _SEARCHED),
     Param("kick_time", "Kick time", 0.05, 0.01, 0.5, 0.01, "s",
@@ -183,6 +203,7 @@ class _Design:
     T: float
     n: int
     theta5s: float
+    swing_dwell: float
     turn: float
     L: float
     lean: float
@@ -222,7 +243,8 @@ def _design(robot: Robot, params: dict[str, Any]) -> _Design:
     ratio = float(params["lateral_length_ratio"])
     kick_time = float(params["kick_time"])
     first = "left"
-    return _Design(robot=robot, T=T, n=n, theta5s=math.radians(float(params["theta5s"])), turn=turn, L=L, lean=lean,
+    return _Design(robot=robot, T=T, n=n, theta5s=math.radians(float(params["theta5s"])),
+                   swing_dwell=float(params["swing_dwell"]), turn=turn, L=L, lean=lean,
                    leans=leans, sigmas=_step_sigma(leans), models=models, coefs=coefs, lat=lat,
                    alpha={s: lat[s].alpha / math.sqrt(ratio) for s in SIDES}, kick_time=kick_time,
                    k_kick=robot.mass * L / kick_time, g=models["left"].gravity,
@@ -271,14 +293,20 @@ def _support_leg(d: _Design, k: int, tt: np.ndarray, carry: _Carry,
     return angles, kick
 
 
-def _swing_leg(d: _Design, th1: np.ndarray, dth1: np.ndarray,
+def _swing_leg(d: _Design, sup: str, th1: np.ndarray, dth1: np.ndarray,
                tt: np.ndarray) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray]]:
     """The link angles θ (N, 5) of a step from the support leg's θ1 (Constraints 2–3: θ2 = θ1, θ3 = 0): the swing
-    leg by Eq. 10 (θ4 = θ1, plus :func:`hermite_rate_correction`) and Eq. 11 (θ5 = θ4 − φ); also (δ̇, φ̇)."""
+    leg by Eq. 10 (θ4 = θ1, plus :func:`hermite_rate_correction`) and Eq. 11 (θ5 = θ4 − φ), hovering at both ends
+    for ``swing_dwell`` (:func:`planners.furuta.leg_geometry.hovering_swing`); also the end rates (δ̇, φ̇) — the
+    same with the hover: the ankle is at rest on landing either way."""
     T = d.T
     phi, dphi, _ = fl.swing_flexion(d.theta5s, T, tt)
     dl, ddl, _ = hermite_rate_correction(-2.0 * float(dth1[0]), -2.0 * float(dth1[-1]), T, tt)
-    return np.column_stack([th1, th1, np.zeros_like(th1), th1 + dl, th1 + dl - phi]), (ddl, dphi)
+    theta = np.column_stack([th1, th1, np.zeros_like(th1), th1 + dl, th1 + dl - phi])
+    if d.swing_dwell > 0.0:
+        theta = hovering_swing(leg_layout(d.robot, sup), leg_layout(d.robot, other(sup)), theta, tt / T,
+                               d.swing_dwell)
+    return theta, (ddl, dphi)
 
 
 def _step_info(d: _Design, k: int, kick: dict[str, float], th1: np.ndarray, pr: Footprint,
@@ -311,7 +339,7 @@ def _plan_step(d: _Design, k: int, tau: np.ndarray, carry: _Carry,
     sw = other(sup)
     tt = np.concatenate([tau, [T]])
     (th1, dth1, ddth1), kick = _support_leg(d, k, tt, carry, log)
-    theta, (ddl, dphi) = _swing_leg(d, th1, dth1, tt)
+    theta, (ddl, dphi) = _swing_leg(d, sup, th1, dth1, tt)
     phi1, dphi1, ddphi1 = _lateral_step(d.lat[sup].q_m, d.alpha[sup], T, tt, first=k == 0, last=k == n - 1)
     rho = side_sign(sup) * phi1
     beta = (1.0 - la.KAPPA_EQ26) * rho * np.sin(math.pi * tt / T) ** 2
