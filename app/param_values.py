@@ -10,7 +10,8 @@ from gait_designer.robots import Robot
 
 
 def defaults(spec: Planner, robot: Robot, *, provisional: bool = False) -> dict[str, Any]:
-    """Every parameter's default for ``robot``: its robot.toml ``[defaults]``, else the robot-derived or declared
+    """Every parameter's default for ``robot``: its robot.toml ``[defaults.<planner>]`` or ``[defaults]``, else the
+    robot-derived or declared
     default for its size (the planner's own default where the robot's cannot be computed).  ``provisional``: a
     default found by planning that is not found yet is its paper setting (:func:`searching`)."""
     from gait_designer.planners.common.params import resolve

@@ -29,6 +29,18 @@ from gait_designer.planners import GaitPlan
 from gait_designer.robots import Robot
 from gait_designer.robots.simulation import SimResult, simulate
 
+FULL_WALK_RATIO = 0.9      # distance walked / planned of a walk that does all its plan asks
+FULL_WALK_COP_RMS = 0.035  # [m] ... with its contact COP this near the planned ZMP (rms)
+
+
+def walks_fully(result: SimResult) -> bool:
+    """Whether a simulated walk did what its plan asks: it did not fall, covered ``FULL_WALK_RATIO`` of the
+    planned distance and kept its centre of pressure within ``FULL_WALK_COP_RMS`` rms of the planned ZMP — the
+    bar of a default plan (tests/test_simulation.py) and of ``scripts/physics_defaults.py``, above ``walked``'s
+    80 % of the distance."""
+    return bool(result.walked and (result.distance_ratio or 0.0) >= FULL_WALK_RATIO
+                and result.cop_zmp_rms is not None and result.cop_zmp_rms < FULL_WALK_COP_RMS)
+
 _TIME_IN_PARENS = re.compile(r" \((-?\d+(?:\.\d+)?) s\)")
 
 

@@ -19,11 +19,9 @@ from concurrent.futures import ProcessPoolExecutor
 
 from benchmarks.harness import print_table
 
-PLANNERS = ("sway", "straight", "vip", "final-states", "double-support", "multiphase", "preview")
-
 
 def _row(job: tuple[str, str, float]) -> list[object]:
-    from gait_designer.app.physics_check import check_in_physics
+    from gait_designer.app.physics_check import check_in_physics, walks_fully
     from gait_designer.planners import plan
     from gait_designer.robots import load_robot
 
@@ -31,6 +29,7 @@ def _row(job: tuple[str, str, float]) -> list[object]:
     robot = load_robot(robot_name)
     p = plan(robot, planner)
     row: list[object] = [robot_name, planner]
+    full = False
     for compensation in (True, False):
         r = check_in_physics(robot, p, rate_hz=rate, compensation=compensation).result
         sim = r.to_json()
@@ -38,26 +37,28 @@ def _row(job: tuple[str, str, float]) -> list[object]:
         row += [verdict, f"{r.distance_ratio or 0:.2f}", f"{(r.cop_zmp_rms or 0) * 1e3:.1f}",
                 f"{(r.cop_zmp_max or 0) * 1e3:.0f}"]
         if compensation:
+            full = walks_fully(r)
             sat = sim.get("saturated_s") or {}
             joint = max(sat, key=sat.get) if sat and max(sat.values()) > 0 else ""
             peak = max((v for v in (sim.get("peak_torque_ratio") or {}).values() if v is not None), default=0.0)
             row += [f"{joint} {sat.get(joint, 0):.2f} s" if joint else "-", f"{peak:.2f}"]
-    return row
+    return row + [full]
 
 
 def main(argv: list[str] | None = None) -> None:
+    from gait_designer.planners import available_planners
     from gait_designer.robots import SHIPPED_ROBOTS
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rate", type=float, default=50.0)
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args(argv)
-    jobs = [(r, p, args.rate) for r in SHIPPED_ROBOTS for p in PLANNERS]
+    jobs = [(r, p, args.rate) for r in SHIPPED_ROBOTS for p in available_planners()]
     with ProcessPoolExecutor(args.workers) as ex:
         rows = list(ex.map(_row, jobs))
-    walked = sum(1 for r in rows if r[2] == "walks" and float(r[3]) >= 0.9)
-    print_table(f"MuJoCo, default plans exported at {args.rate:g} Hz: {walked} of {len(rows)} walk ≥ 0.9 of their "
-                "distance with compensation",
+    full = sum(1 for r in rows if r.pop())
+    print_table(f"MuJoCo, default plans exported at {args.rate:g} Hz: {full} of {len(rows)} walk their whole plan "
+                "(≥ 0.9 of the distance, COP ≤ 35 mm rms) with compensation",
                 ["robot", "planner", "comp: verdict", "dist", "COP rms mm", "max mm", "longest saturation",
                  "peak/stall", "off: verdict", "dist", "rms mm", "max mm"], rows)
 

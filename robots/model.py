@@ -492,6 +492,7 @@ def _defaults(path: Path, data: dict[str, Any]) -> tuple[dict[str, float | str],
 
 
 def _default_value(path: Path, key: str, value: Any) -> float | str:
+    """``value`` of robot.toml key ``key`` as a default: a finite number (as float) or a non-empty choice name."""
     ok_number = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
     if not (ok_number or (isinstance(value, str) and value)):
         raise RobotError(f"expected a number or a choice name, got {value!r}", path=path, key=key)

@@ -5,9 +5,9 @@ robot's defaults) is planned and played in MuJoCo with the servo-compliance
 feed-forward, as the exported servo table
 (:func:`gait_designer.app.physics_check.check_in_physics`), at every walk
 length of ``--steps`` and every table rate of ``--rates``.  A setting
-*walks* when every run walks its whole length (distance ratio ≥ 0.9, COP
-within 35 mm rms of the plan's ZMP, the bounds of ``tests/test_simulation.py``)
-and the plan has no warning.  It is *robust* when its grid neighbours (the next
+*walks* when every run walks its whole length
+(:func:`gait_designer.app.physics_check.walks_fully`: distance ratio ≥ 0.9,
+COP within 35 mm rms of the plan's ZMP) and the plan has no warning.  It is *robust* when its grid neighbours (the next
 value up and down each axis) walk too.  Printed: every setting with its worst run, then the robust walking
 setting nearest to the first candidate (the grid point of each axis's first
 value), as a TOML block to paste.
@@ -22,12 +22,11 @@ import itertools
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
-RATIO_MIN = 0.9      # distance walked / planned
-RMS_MAX = 0.035      # [m] COP vs planned ZMP
-
 
 def _axis(text: str) -> tuple[str, list[Any]]:
-    key, _, values = text.partition("=")
+    key, eq, values = text.partition("=")
+    if not (key and eq and values):
+        raise argparse.ArgumentTypeError(f"--vary {text!r}: expected KEY=v1,v2,...")
     out: list[Any] = []
     for v in values.split(","):
         try:
@@ -38,7 +37,7 @@ def _axis(text: str) -> tuple[str, list[Any]]:
 
 
 def _run(job: tuple[str, str, dict[str, Any], int, float]) -> dict[str, Any]:
-    from gait_designer.app.physics_check import check_in_physics
+    from gait_designer.app.physics_check import check_in_physics, walks_fully
     from gait_designer.planners import plan
     from gait_designer.robots import load_robot
 
@@ -50,7 +49,7 @@ def _run(job: tuple[str, str, dict[str, Any], int, float]) -> dict[str, Any]:
         return {"ok": False, "why": f"plan: {exc}"[:90]}
     res = check_in_physics(robot, p, rate_hz=rate).result
     ratio, rms = res.distance_ratio or 0.0, res.cop_zmp_rms or 1.0
-    ok = res.walked and ratio >= RATIO_MIN and rms <= RMS_MAX and not p.warnings
+    ok = walks_fully(res) and not p.warnings
     why = "" if ok else (f"warnings {len(p.warnings)}" if p.warnings else
                          f"fell {res.fell_at_s}" if not res.walked else f"ratio {ratio:.2f} rms {rms * 1e3:.0f} mm")
     return {"ok": ok, "why": why, "ratio": ratio, "rms": rms}
@@ -60,12 +59,13 @@ def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--robot", required=True)
     ap.add_argument("--planner", required=True)
-    ap.add_argument("--vary", action="append", required=True, help="KEY=v1,v2,... (the first value preferred)")
+    ap.add_argument("--vary", action="append", required=True, type=_axis,
+                    help="KEY=v1,v2,... (the first value preferred)")
     ap.add_argument("--steps", default="4,8,12")
     ap.add_argument("--rates", default="50,100")
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args(argv)
-    axes = [_axis(v) for v in args.vary]
+    axes = args.vary
     keys = [k for k, _ in axes]
     grid = list(itertools.product(*(range(len(vals)) for _, vals in axes)))
     steps = [int(s) for s in args.steps.split(",")]

@@ -34,8 +34,6 @@ from gait_designer.robots.simulation.model import set_configuration
 
 COP_ZMP_RMS_BOUND = 0.010   # [m] measured 0.0081 (mk3 sway)
 COP_ZMP_MAX_BOUND = 0.040   # [m] measured 0.031
-MATRIX_RMS_BOUND = 0.035    # [m] every walking matrix entry (measured up to ~0.03: vip, multiphase)
-PLANNERS = ("sway", "straight", "vip", "final-states", "double-support", "multiphase", "preview")
 CANNOT_WALK: dict[tuple[str, str], str] = {
     ("multiphase", "mk2"): "l_ankle_pitch beyond its servo's stall torque",
 }
@@ -147,22 +145,22 @@ def test_sway_without_iterations_and_without_sway_falls(mk3):
 
 
 def _matrix_cases():
+    from gait_designer.planners import available_planners
+
     for robot in SHIPPED_ROBOTS:
-        for name in PLANNERS:
+        for name in available_planners():
             if (name, robot) not in CANNOT_WALK:
                 yield pytest.param(robot, name, id=f"{robot}-{name}")
 
 
 @pytest.mark.parametrize(("robot_name", "planner"), list(_matrix_cases()))
 def test_every_planner_walks_every_robot_with_compensation(robot_name, planner):
-    from gait_designer.app.physics_check import check_in_physics
+    from gait_designer.app.physics_check import check_in_physics, walks_fully
     from gait_designer.planners import plan
 
     robot = load_robot(robot_name)
     res = check_in_physics(robot, plan(robot, planner), rate_hz=50.0).result
-    info = res.to_json()
-    assert res.walked and res.distance_ratio >= 0.9, info
-    assert res.cop_zmp_rms < MATRIX_RMS_BOUND, info
+    assert walks_fully(res), res.to_json()
 
 
 def _physics_defaults():
@@ -172,21 +170,26 @@ def _physics_defaults():
 
 
 @pytest.mark.parametrize(("robot_name", "planner"), list(_physics_defaults()))
-def test_each_robot_toml_planner_default_is_needed(robot_name, planner):
+def test_each_robot_toml_planner_default_is_needed(robot_name, planner, tmp_path):
     """Every ``[defaults.<planner>]`` of a shipped robot.toml is a finding: without it the paper's setting, or one
     within 4 % of it in a value the entry sets, does not walk its exported table in a walk of 4, 8 or 12 steps at
     50 or 100 Hz (what ``scripts/physics_defaults.py`` asks of a setting) — it falls, covers less than 0.9 of the
     planned distance or leaves the planned ZMP by 35 mm rms."""
-    import dataclasses
+    import re
+    import shutil
 
-    from gait_designer.app.physics_check import check_in_physics
+    from gait_designer.app.physics_check import check_in_physics, walks_fully
     from gait_designer.planners import get_planner, plan
     from gait_designer.planners.common.params import resolve
 
     robot = load_robot(robot_name)
     entry = robot.planner_defaults[planner]
-    paper = dataclasses.replace(robot, planner_defaults={k: v for k, v in robot.planner_defaults.items()
-                                                         if k != planner})
+    folder = tmp_path / robot_name           # the same robot, its robot.toml without that table
+    shutil.copytree(robot.folder, folder)
+    toml = folder / "robot.toml"
+    toml.write_text(re.sub(rf"\[defaults\.{re.escape(planner)}\]\n(?:[^\[].*\n|\n)*", "", toml.read_text()))
+    paper = load_robot(folder)
+    assert planner not in paper.planner_defaults and paper.model is not robot.model
     values = resolve(get_planner(planner).params, {}, robot=paper, planner=planner)
     settings = [{}] + [{key: values[key] * f} for key in entry if isinstance(values[key], float) and values[key]
                        for f in (0.96, 1.04)]
@@ -195,7 +198,7 @@ def test_each_robot_toml_planner_default_is_needed(robot_name, planner):
             p = plan(paper, planner, {**setting, "n_steps": n_steps})
             for rate in (50.0, 100.0):
                 res = check_in_physics(paper, p, rate_hz=rate).result
-                if not (res.walked and res.distance_ratio >= 0.9 and res.cop_zmp_rms < MATRIX_RMS_BOUND):
+                if not walks_fully(res):
                     return
     pytest.fail(f"{robot_name} {planner} walks every run without its robot.toml [defaults.{planner}]")
 

@@ -132,5 +132,5 @@ def test_swing_dwell_hovers_at_both_ends_and_keeps_the_lift_and_the_footsteps(mk
         assert np.ptp(x[s < dwell - 1e-9]) < 5e-4 and np.ptp(x[s > 1 - dwell + 1e-9]) < 5e-4
         assert np.ptp(x) > 0.05                     # it does step (two 40 mm steps from behind to ahead)
         z_hover, z_paper = hover.feet[sw][i0:i1 + 1, 2], walk.feet[sw][i0:i1 + 1, 2]
-        # the 5-link ankle keeps Eq. 11's height; the robot's sole only ever gains clearance, by < 2 mm
+        # Eq. 11's height, or higher where the re-timed sole is beyond the stretched leg (it stays stretched)
         assert (z_hover - z_paper).min() > -1e-4 and (z_hover - z_paper).max() < 0.002 and z_paper.max() > 0.01

@@ -37,7 +37,7 @@ import numpy as np
 from gait_designer.planners.common import derived_cache
 from gait_designer.planners.common.context import PlanContext
 from gait_designer.planners.common.gait import GaitPlan, Motion
-from gait_designer.planners.common.params import Param, resolve, scaled, size_factor
+from gait_designer.planners.common.params import Param, resolve, robot_set_defaults, scaled, size_factor
 from gait_designer.planners.common.robot_cache import per_robot_model
 from gait_designer.planners.common.support_polygon import support_margin
 from gait_designer.planners.errors import PlannerError
@@ -98,12 +98,23 @@ def searched_defaults(planner: str, candidates: Callable[[Robot, Sequence[Param]
     ``specs`` and ``run`` are called when the search runs (the planner module
     declares its parameters with defaults that come from this search).
     """
+    def robot_candidates(robot: Robot) -> Iterable[Candidate]:
+        """``candidates``, with the values the robot.toml sets for this planner in place of theirs (the plan
+        uses those; the search chooses the rest), each distinct one once."""
+        fixed = robot_set_defaults(robot, planner)
+        seen: list[Candidate] = []
+        for cand in candidates(robot, specs()):
+            cand = {k: fixed.get(k, v) for k, v in cand.items()}
+            if cand not in seen:
+                seen.append(cand)
+                yield cand
+
     @per_robot_model(maxsize=32)
     def search(robot: Robot) -> Candidate:
         kept = derived_cache.load("defaults", planner, robot)
         if kept is not None:                   # found by an earlier process on the same robot and code
             return kept
-        found = first_clean(robot, candidates(robot, specs()), planner=planner, specs=specs(), run=run())
+        found = first_clean(robot, robot_candidates(robot), planner=planner, specs=specs(), run=run())
         derived_cache.store("defaults", planner, robot, found)
         return found
 
@@ -119,7 +130,7 @@ def searched_defaults(planner: str, candidates: Callable[[Robot, Sequence[Param]
 
     def provisional(robot: Robot) -> Candidate:
         """The setting found, or until then the first candidate (the paper's size-scaled setting), at once."""
-        return known(robot) or next(iter(candidates(robot, specs())))
+        return known(robot) or next(iter(robot_candidates(robot)))
 
     search.known, search.provisional = known, provisional  # type: ignore[attr-defined]
     _SEARCHES[planner] = search

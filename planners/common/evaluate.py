@@ -136,7 +136,13 @@ def joint_warnings(robot: Robot, t: np.ndarray, q: np.ndarray, qdot: np.ndarray)
     return out
 
 
-def torque_warnings(robot: Robot, t: np.ndarray, tau: np.ndarray) -> list[str]:
+def _stall_columns(robot: Robot) -> list[tuple[str, int, float]]:
+    """(joint, column, stall torque [N m]) of every joint whose servo has a stall torque."""
+    return [(j, robot.column(j), s.stall_torque_Nm) for j, s in robot.servos.items()
+            if j in robot.joint_names and s.stall_torque_Nm > 0]
+
+
+def overload_warnings(robot: Robot, t: np.ndarray, tau: np.ndarray) -> list[str]:
     """Words for servos the walk asks more than ``OVERLOAD`` × their stall torque (``tau`` (N, J) [N m]).
 
     A position servo cannot give more than its stall torque: beyond it the
@@ -144,15 +150,13 @@ def torque_warnings(robot: Robot, t: np.ndarray, tau: np.ndarray) -> list[str]:
     nominal, so 10 % over it is reported, not the first newton-millimetre).
     """
     out = []
-    for joint, servo in robot.servos.items():
-        if joint not in robot.joint_names or servo.stall_torque_Nm <= 0:
-            continue
-        load = np.abs(tau[:, robot.column(joint)])
-        stall = servo.stall_torque_Nm
+    for joint, col, stall in _stall_columns(robot):
+        load = np.abs(tau[:, col])
 
         def beyond(i0: int, i1: int, load: np.ndarray = load, stall: float = stall) -> str:
             k = i0 + int(np.argmax(load[i0:i1 + 1]))
-            return f"{_fmt_interval(t, i0, i1)}: {load[k]:.2f} N m vs {stall:.2f} N m ({load[k] / stall:.2f}×)"
+            return (f"{_fmt_interval(t, i0, i1)}: {load[k]:.2f} N m vs {stall:.2f} N m ({load[k] / stall:.2f}×); "
+                    "use a stronger servo or a gentler gait")
 
         out += _interval_warnings(load > OVERLOAD * stall, f"{joint} beyond its servo's stall torque", beyond)
     return out
@@ -215,11 +219,10 @@ def _energies(tau: np.ndarray, qdot: np.ndarray, dt: float, k_m: np.ndarray, cyc
 def stall_torque_ratio_max(robot: Robot, tau: np.ndarray) -> float | None:
     """max over frames and servos of |τ_j| / τ_stall,j: the largest share of a servo's stall torque the walk asks
     (``tau`` (N, J) [N m]); None when no joint has a servo with a stall torque."""
-    cols = [(robot.column(j), s.stall_torque_Nm) for j, s in robot.servos.items()
-            if j in robot.joint_names and s.stall_torque_Nm > 0]
+    cols = _stall_columns(robot)
     if not cols or not len(tau):
         return None
-    idx, stall = np.array([c for c, _ in cols]), np.array([s for _, s in cols], dtype=float)
+    idx, stall = np.array([c for _, c, _ in cols]), np.array([s for _, _, s in cols], dtype=float)
     return float((np.abs(tau[:, idx]) / stall).max())
 
 
@@ -297,7 +300,7 @@ def evaluate(robot: Robot, motion: Motion, *, planner: str, params: dict[str, An
     soles, sole_miss = sole_warnings(t, feet, walk.soles)
     metrics["sole_error_max_m"] = sole_miss
     warnings = list(motion.warnings) + zmp_warnings(t, margin, support) + joint_warnings(robot, t, q, qdot) + soles
-    warnings += torque_warnings(robot, t, tau) + limit_warnings(robot, motion.footsteps)
+    warnings += overload_warnings(robot, t, tau) + limit_warnings(robot, motion.footsteps)
     return GaitPlan(
         robot=robot.name, planner=planner, params=dict(params), dt=dt, t=t, com=com, zmp_ref=zmp_ref, zmp=zmp,
         base=base, feet=feet, support=support, joint_names=tuple(robot.joint_names), q=q, warnings=warnings,

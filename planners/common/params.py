@@ -145,7 +145,8 @@ def resolve(specs: Sequence[Param], values: Mapping[str, Any] | None = None, *, 
     if stray:
         where = getattr(robot, "toml_path", "robot.toml")
         raise ParamError(f"{where}: key 'defaults.{planner}.{stray[0]}': planner '{planner}' has no parameter "
-                         f"'{stray[0]}'; known: {', '.join(by_name)}")
+                         f"'{stray[0]}'; remove it, or move it to [defaults] if another planner has it "
+                         f"(known: {', '.join(by_name)})")
     robot_defaults = getattr(robot, "defaults", None) or {}
     out: dict[str, float | int | str] = {}
     for p in specs:

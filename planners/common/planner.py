@@ -39,11 +39,20 @@ class Planner:
 
     def to_json_for(self, robot: Robot | None) -> dict[str, Any]:
         """The ``planners --json`` entry with the defaults and ranges for ``robot``: each default is the value
-        a plan with nothing set takes (the robot.toml's ``[defaults]``, else the one derived from the robot)."""
+        a plan with nothing set takes (the robot.toml's ``[defaults.<planner>]`` or ``[defaults]``, else the one
+        derived from the robot); a parameter whose robot default cannot be computed shows its declared one."""
+        resolved: dict[str, Any] = {}
+        if robot is not None:
+            try:
+                resolved = resolve(self.params, robot=robot, planner=self.name)
+            except PlannerError:     # then parameter by parameter: the others still show the robot's
+                pass
         entries = []
         for declared, p in zip(self.params, self.params_for(robot), strict=True):
             entry = p.to_json()
-            if robot is not None:
+            if p.name in resolved:
+                entry["default"] = resolved[p.name]
+            elif robot is not None:
                 try:
                     entry["default"] = resolve((declared,), robot=robot, planner=self.name)[p.name]
                 except PlannerError:

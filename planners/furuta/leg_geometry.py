@@ -245,18 +245,21 @@ def require_hip_yaw(robot: Robot, turn: float) -> None:
 
 
 def hovering_swing(sup: LegLayout, sw: LegLayout, theta: np.ndarray, s: np.ndarray, dwell: float) -> np.ndarray:
-    """``theta (N, 5)`` with the swing leg (θ4, θ5) re-solved so that its ankle hovers, still, for the first and
-    last ``dwell`` of the single support: the same height as ``theta``'s in every frame (the lift of Eq. 11),
-    the forward travel re-timed to the smoothstep 10u³ − 15u⁴ + 6u⁵ of u = (s − dwell)/(1 − 2 dwell) (no speed
-    and no acceleration at either end).  ``s (N,)`` the phase t/T ∈ [0, 1] of each frame.
+    """``theta (N, 5)`` with the swing leg (θ4, θ5) re-solved so that its ankle does not travel forward for the
+    first and last ``dwell`` of the single support (it only rises and sinks there): its forward travel re-timed
+    to the smoothstep 10u³ − 15u⁴ + 6u⁵ of u = (s − dwell)/(1 − 2 dwell) (no speed and no acceleration at either
+    end), its height that of ``theta`` (the lift of Eq. 11).  ``s (N,)`` the phase t/T ∈ [0, 1] of each frame.
 
     With straight legs at the support exchange (Eq. 10) the swing sole can only rise as the fourth power of the
     time from lift-off (its height goes as the square of the knee flexion, Eq. 11's sin²), so with the paper's
     timing it travels the last fifth of its way a millimetre or two above the floor: a servo that gives way by
-    that much scuffs it and the foot lands early and short.  Hovering lands it where it was planned to.  In the
-    sagittal 5-link geometry (hip above the support ankle by the shank and thigh vectors, the swing ankle below
-    the hip by its thigh and shank vectors), the swing leg from the hip–ankle vector by the cosine rule, knee
-    forward.
+    that much scuffs it, and the foot lands early and short.  Hovering lands it where it was planned to.
+
+    Geometry: the sagittal 5-link model (the hip above the support ankle by the shank and thigh vectors, the
+    swing ankle below the hip by its thigh and shank vectors); the swing leg follows from the hip–ankle vector
+    by the cosine rule, knee forward.  Near the ends the re-timed point can lie just beyond the stretched leg
+    (by up to 0.8 % of its length on Mk.3): the leg then stays stretched and the ankle is that much higher
+    (up to 1.4 mm, more clearance) and a fraction of a millimetre off its forward place.
     """
     t1, t2, t4, t5 = theta[:, 0], theta[:, 1], theta[:, 3], theta[:, 4]
     hip_x = sup.shank * np.sin(t1) + sup.thigh * np.sin(t2)

@@ -59,11 +59,13 @@ An addition, off by default (``swing_dwell`` = 0 is the paper's timing): with
 straight legs at the exchange the swing sole rises only as the fourth power
 of the time from lift-off, so it travels the last fifth of its way a
 millimetre or two above the floor.  ``swing_dwell`` > 0 re-times its forward
-travel so that it hovers, still, at both ends of the single support (the
-same height profile; :func:`planners.furuta.leg_geometry.hovering_swing`).  In
-MuJoCo this is what makes Mk.1, Mk.4 and Mk.5 walk their whole distance:
-their stance hip roll gives way by a few degrees, the low sole scuffs and
-lands 70–110 ms early and up to 27 mm short (their robot.toml sets 0.1).
+travel so that it only rises and sinks at both ends of the single support
+(the same height profile; :func:`planners.furuta.leg_geometry.hovering_swing`).
+It changes the swing leg's motion, not Eqs. 15 and 23 or the model's ZMP
+reference: the multi-body ZMP of the evaluation judges it.  In MuJoCo this
+is what makes Mk.1, Mk.4 and Mk.5 walk their whole distance: their stance
+hip roll gives way by a few degrees, the low sole scuffs and lands 70–110 ms
+early and up to 27 mm short (their robot.toml sets 0.09–0.1).
 
 Walk: a double support of one period (the weight shift: both legs move as a
 parallelogram from rest to the first step's initial state, a quintic so the
@@ -297,8 +299,9 @@ def _swing_leg(d: _Design, sup: str, th1: np.ndarray, dth1: np.ndarray,
                tt: np.ndarray) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray]]:
     """The link angles θ (N, 5) of a step from the support leg's θ1 (Constraints 2–3: θ2 = θ1, θ3 = 0): the swing
     leg by Eq. 10 (θ4 = θ1, plus :func:`hermite_rate_correction`) and Eq. 11 (θ5 = θ4 − φ), hovering at both ends
-    for ``swing_dwell`` (:func:`planners.furuta.leg_geometry.hovering_swing`); also the end rates (δ̇, φ̇) — the
-    same with the hover: the ankle is at rest on landing either way."""
+    for ``swing_dwell`` (:func:`planners.furuta.leg_geometry.hovering_swing`); also the rates (δ̇, φ̇) of Eqs.
+    10–11, whose last values give the landing state — the same with the hover (the ankle lands at the same
+    place with the same speed relative to the hip: none forward, Eq. 11's downward)."""
     T = d.T
     phi, dphi, _ = fl.swing_flexion(d.theta5s, T, tt)
     dl, ddl, _ = hermite_rate_correction(-2.0 * float(dth1[0]), -2.0 * float(dth1[-1]), T, tt)
