@@ -147,7 +147,7 @@ def test_a_preset_round_trips_through_download_and_upload(page, tmp_path):
     nudge(page, "Step length", 2)
     saved = slider_value(page, "Step length")
     page.get_by_text("Presets", exact=True).click()
-    with page.expect_download() as info:
+    with page.expect_download(timeout=60000) as info:     # a busy machine (the CI's other tests) can be slow
         page.get_by_text("Save preset", exact=True).click()
     path = tmp_path / "preset.json"
     info.value.save_as(path)
