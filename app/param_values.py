@@ -72,3 +72,24 @@ def follow_robot(spec: Planner, values: Mapping[str, Any], old: Robot, new: Robo
             except PlannerError:
                 out[p.name] = new_defaults[p.name]
     return out
+
+
+def follow_params(spec: Planner, robot: Robot, before: Mapping[str, Any], now: Mapping[str, Any],
+                  changed: str) -> dict[str, Any]:
+    """The new values of defaults that follow ``changed`` (``Param.follows``): each one still at the value it
+    followed from ``before`` (the values of the last plan asked for) moves to the one it follows from ``now``;
+    one the user has moved, or the robot.toml sets, stays."""
+    from gait_designer.planners.common.params import robot_set_defaults
+
+    fixed = robot_set_defaults(robot, spec.name)
+    out: dict[str, Any] = {}
+    for p in spec.params_for(robot):
+        if changed not in p.follows or p.name in fixed or p.name not in now:
+            continue
+        try:
+            old, new = p.followed(robot, before), p.followed(robot, now)
+        except (PlannerError, KeyError, ValueError):
+            continue
+        if abs(float(now[p.name]) - old) <= 0.5 * float(p.step or 1e-9) and new != old:
+            out[p.name] = new
+    return out

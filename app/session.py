@@ -72,6 +72,7 @@ class Session:
         self.shared = isinstance(target, viser.ViserServer)
         self._lock = threading.RLock()
         self.closed = False
+        self._asked: dict[str, object] = {}      # the values of the last plan asked for (defaults that follow)
         self.robot_label = robot_label
         self.robot: Robot = context.robots.load(robot_label)
         self.planner_name = planner
@@ -176,7 +177,8 @@ class Session:
             if self.closed:
                 return self.sequencer.seq
             seq = self.sequencer.next()
-            request = PlanRequest(robot=self.robot, planner=self.planner_name, values=self.panel.param_values(),
+            self._asked = self.panel.param_values()
+            request = PlanRequest(robot=self.robot, planner=self.planner_name, values=self._asked,
                                   seq=seq, on_result=self._on_result, on_progress=self._on_progress,
                                   on_error=self._on_error)
             self.panel.show_planning(first=self.plan is None)
@@ -241,6 +243,10 @@ class Session:
 
     # -- edits from the panel ------------------------------------------------
     def param_changed(self, name: str) -> None:
+        with self._lock:         # a default that follows this parameter (sway width ← step period) moves with it
+            moved = pvals.follow_params(self.spec, self.robot, self._asked, self.panel.param_values(), name)
+            if moved:
+                self.panel.show_param_values(moved)
         self.request_plan()
 
     def reset_params(self) -> None:

@@ -244,6 +244,10 @@ MK2 = RobotSpec(
                          "Table 2's Mk.3 lateral states (12.5 deg, 109 deg/s) rock Mk.2 over a sole's edge at 4.5 s; "
                          "its own lateral pendulum's (Eq. 25: 9 deg, 78 deg/s at 0.6 s) walk, and 9 deg, 70 deg/s "
                          "is the middle of the settings that walk (0.99 of the distance at worst)"),
+        "preview": ({"step_period": 0.55},
+                    "at 0.6 s per step the left knee saturates at 4.4 s and Mk.2 falls at 5.0 s (its hip rolls are "
+                    "at their torque cap in every walk, and a longer single support gives them longer to sag); "
+                    "at 0.55 s it walks 0.95 of the distance at worst"),
         "double-support": ({"final_state": "54mm"},
                            "with Table 3's 34 mm row Mk.2 covers 0.86 of the distance from a 50 Hz table; the "
                            "54 mm row walks 0.97 of it (Mk.2 is marginal on its servos: double-support ratios "

@@ -76,6 +76,24 @@ def test_parameter_change_replans_and_moves_the_zmp_trace(tab):
     assert max(f.x for f in feet) > max(f.x for f in pv.footprints(first)) + 0.01
 
 
+def test_the_sway_width_follows_the_step_period_until_it_is_set(tab):
+    """A slower step swings the COG wider (the natural sway width at the new period), unless the user set it."""
+    from gait_designer.planners.kurazume.sway_compensation import natural_sway_width
+
+    width, period = tab.panel.param_handles["sway_width"], tab.panel.param_handles["step_period"]
+    period.value = 1.2
+    plan = tab.wait_idle(60)
+    natural = natural_sway_width(com_height=plan.params["com_height"], step_period=1.2,
+                                 double_support_ratio=plan.params["double_support_ratio"], tread=tab.robot.tread)
+    assert plan.params["step_period"] == pytest.approx(1.2)
+    assert float(width.value) == pytest.approx(natural, abs=0.002) and plan.params["sway_width"] == width.value
+    width.value = 0.05                       # set by the user: it stays
+    tab.wait_idle(60)
+    period.value = 0.8
+    plan = tab.wait_idle(60)
+    assert plan.params["sway_width"] == pytest.approx(0.05) and float(width.value) == pytest.approx(0.05)
+
+
 def test_the_newest_of_rapid_changes_wins(tab):
     handle = tab.panel.param_handles["step_length"]
     values = [0.02, 0.03, 0.05, 0.035, 0.045]

@@ -13,7 +13,7 @@ The robot × planner matrix plays each planner's default plan as the servo
 table ``gait-designer export`` writes (50 Hz, compliance feed-forward on):
 every one walks at least 0.9 of its planned distance with its COP within
 35 mm rms of the plan's ZMP (measured: 6-31 mm) — where the paper's setting
-falls, with the robot.toml's ``[defaults.<planner>]`` (eight entries on the
+falls, with the robot.toml's ``[defaults.<planner>]`` (nine entries on the
 six robots, found by ``scripts/physics_defaults.py``, each saying why and
 each checked to be needed).  The whole table, compensation
 on and off: ``python -m benchmarks.bench_sim_matrix``.  One pair cannot

@@ -9,7 +9,7 @@ from gait_designer.planners.common.support_polygon import support_margin
 from gait_designer.planners.kurazume.sway_blocks import periodic_speed
 from gait_designer.planners.kurazume.sway_compensation import natural_sway_width, sway_compensation
 from gait_designer.planners.kurazume.sway_segment import sample_segments
-from gait_designer.robots import GRAVITY
+from gait_designer.robots import GRAVITY, SHIPPED_ROBOTS
 
 Z, T, S, TREAD = 0.2, 0.6, 0.05, 0.08
 SOLE = (0.09, 0.05)
@@ -197,3 +197,22 @@ def test_the_one_point_state_rows_equal_the_batched_ones():
         r, o = chain.state_row(j, tau)
         np.testing.assert_allclose(r, rows[m], rtol=1e-14, atol=1e-15)
         np.testing.assert_allclose(o, off[m], rtol=0, atol=0)
+
+
+@pytest.mark.parametrize("name", SHIPPED_ROBOTS)
+def test_the_default_sway_width_follows_the_period_and_keeps_the_reference_zmp_in_the_soles(name):
+    """Unset, ``sway_width`` is the natural width at the walk's own step period and COG height: from 1 s to 4 s
+    per step the reference ZMP stays inside the soles (at a fixed width it left them by up to 39 mm on HOAP-1);
+    set, it stays as set."""
+    from gait_designer.planners import plan
+    from gait_designer.robots import load_robot
+
+    robot = load_robot(name)
+    for period in (1.0, 2.0, 3.0, 4.0):
+        p = plan(robot, "sway", {"step_period": period, "iterations": 0})
+        natural = natural_sway_width(com_height=p.params["com_height"], step_period=period,
+                                     double_support_ratio=p.params["double_support_ratio"], tread=robot.tread)
+        assert p.params["sway_width"] == pytest.approx(natural, abs=0.002)
+        margin = support_margin(p.zmp_ref, p.feet, p.support, robot.sole_length, robot.sole_width)
+        assert margin.min() > 0.0, (period, margin.min())
+    assert plan(robot, "sway", {"step_period": 2.0, "sway_width": 0.03, "iterations": 0}).params["sway_width"] == 0.03

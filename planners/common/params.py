@@ -27,7 +27,10 @@ class Param:
     A numeric parameter has ``min``/``max``/``step``; a choice has ``choices``.
     ``robot_default``, when given, computes the default from the robot model
     (e.g. the standing COM height), overriding ``default``; ``default`` is then
-    the value shown where no robot is known.  ``scale`` is ``"length"``,
+    the value shown where no robot is known.  ``follows`` names parameters the
+    default depends on and ``follow_default`` computes it from the robot and
+    their resolved values (``{name: value}``): where the user and the
+    robot.toml set none, the default on a robot moves with them (:func:`resolve`).  ``scale`` is ``"length"``,
     ``"time"``, ``"rate"`` (1/time) or ``"accel"`` (1/time²) for a parameter
     whose default and range follow the robot's size (:func:`params_for`),
     ``""`` otherwise.
@@ -45,6 +48,9 @@ class Param:
     integer: bool = False
     robot_default: Callable[[Robot], float | str] | None = dataclasses.field(default=None, compare=False, repr=False)
     scale: str = ""
+    follows: tuple[str, ...] = ()
+    follow_default: Callable[[Robot, Mapping[str, Any]], float] | None = dataclasses.field(
+        default=None, compare=False, repr=False)
 
     @property
     def is_choice(self) -> bool:
@@ -81,6 +87,16 @@ class Param:
                 value = min(value, self.max)
             return self._snap(value)
         return self.default
+
+    def followed(self, robot: Robot, values: Mapping[str, Any]) -> float:
+        """The default that follows ``values`` of the parameters in ``follows`` (``follow_default``), clipped to
+        the range and snapped onto the slider grid."""
+        if self.follow_default is None:
+            raise ValueError(f"{self.name} follows no parameter")
+        value = float(self.follow_default(robot, values))
+        lo = -math.inf if self.min is None else self.min
+        hi = math.inf if self.max is None else self.max
+        return self._snap(min(max(value, lo), hi))
 
     def _snap(self, value: float) -> float:
         """Snap a robot-derived default down onto the slider grid (down: a lower COG stays reachable); the declared
@@ -127,6 +143,7 @@ def resolve(specs: Sequence[Param], values: Mapping[str, Any] | None = None, *, 
     A parameter the user does not set takes the robot's ``[defaults.<planner>]``
     value (``Robot.planner_defaults``, from its robot.toml) when it has one,
     else its ``[defaults]`` value (``Robot.defaults``), else
+    :meth:`Param.followed` of the other values where it follows them, else
     :meth:`Param.default_for`.  A ``[defaults]`` value that names a parameter
     this planner does not have is ignored (it is meant for another planner);
     one in ``[defaults.<planner>]`` is an error naming the key.
@@ -158,6 +175,10 @@ def resolve(specs: Sequence[Param], values: Mapping[str, Any] | None = None, *, 
             out[p.name] = _robot_default(p, robot, robot_defaults[p.name], planner, key=f"defaults.{p.name}")
         else:
             out[p.name] = p.default_for(robot, provisional=provisional)
+    for p in specs:            # defaults that follow other parameters, from their resolved values
+        if robot is not None and p.follow_default is not None and p.name not in values and p.name not in own \
+                and p.name not in robot_defaults:
+            out[p.name] = p.followed(robot, out)
     return out
 
 

@@ -17,6 +17,8 @@ period (:func:`planners.kurazume.sway_compensation.natural_sway_width`).
 """
 from __future__ import annotations
 
+import functools
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -74,17 +76,35 @@ def _default_step_period(robot: Robot) -> float:
 
 @per_robot_model
 def _default_sway_width(robot: Robot) -> float:
-    """The natural sway width for the robot's tread and standing COG height at its default step period [m]."""
-    return natural_sway_width(com_height=stand_com_height(robot), step_period=_default_step_period(robot),
-                              double_support_ratio=float(SHARED["double_support_ratio"].default), tread=robot.tread)
+    """The natural sway width [m] at the defaults: the robot's tread, its standing COG height (as the slider
+    shows it) and its default step period (what :func:`_following_sway_width` gives when nothing is set)."""
+    return _following_sway_width(robot, {"com_height": SHARED["com_height"].default_for(robot),
+                                         "step_period": _default_step_period(robot),
+                                         "double_support_ratio": SHARED["double_support_ratio"].default})
+
+
+@functools.lru_cache(maxsize=256)
+def _natural_width(com_height: float, step_period: float, double_support_ratio: float, tread: float) -> float:
+    return natural_sway_width(com_height=com_height, step_period=step_period,
+                              double_support_ratio=double_support_ratio, tread=tread)
+
+
+def _following_sway_width(robot: Robot, values: Mapping[str, Any]) -> float:
+    """The natural sway width [m] for the robot's tread at the walk's own step period, COG height and
+    double-support ratio: the default moves with those sliders."""
+    return _natural_width(float(values["com_height"]), float(values["step_period"]),
+                          float(values["double_support_ratio"]), float(robot.tread))
 
 
 STEP_PERIOD = shared("step_period", robot_default=_default_step_period,
                      help="duration of one step (half a walking cycle); default: the shortest (from the size-scaled "
                           "one up) at which the default walk keeps the reference ZMP inside the soles")
 SWAY_WIDTH = shared("sway_width", robot_default=_default_sway_width,
+                    follows=("com_height", "step_period", "double_support_ratio"),
+                    follow_default=_following_sway_width,
                     help="peak-to-peak lateral sway of the centre of gravity (Kurazume Sec. II); default: the width "
-                         "that keeps the ZMP nearest the sole centres at the default step period")
+                         "that keeps the ZMP nearest the sole centres at the walk's step period, COG height and "
+                         "double-support ratio (it follows them until set)")
 
 CONVERGENCE_PARAMS: tuple[Param, ...] = (
     Param("iterations", "Iterations", 20, 0, 300, 1, "",
