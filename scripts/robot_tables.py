@@ -344,7 +344,10 @@ MK4 = RobotSpec(
 
 MK5 = RobotSpec(
     planner_defaults={
-        "vip": ({"swing_dwell": 0.1}, f"{_HOVER}: 0.66-0.82 of the distance; hovering walks 0.97 of it"),
+        "vip": ({"step_period": 0.7, "step_length": 0.05},
+                "the paper's Mk.5 walk (Sec. 2: a 0.7 s period and 50 mm steps, strategy I) walks 0.98 of its "
+                "distance at the paper's swing timing; at 0.6 s and 40 mm the swing sole scuffs (0.66-0.82 of "
+                "it), as on Mk.1 and Mk.4"),
     },
     # Furuta et al. Sec. 2: Mk.5 "walks with a 0.7 s period and a 50 mm maximum step"
     limits={"step_length_max_m": 0.05},

@@ -63,9 +63,10 @@ travel so that it only rises and sinks at both ends of the single support
 (the same height profile; :func:`planners.furuta.leg_geometry.hovering_swing`).
 It changes the swing leg's motion, not Eqs. 15 and 23 or the model's ZMP
 reference: the multi-body ZMP of the evaluation judges it.  In MuJoCo this
-is what makes Mk.1, Mk.4 and Mk.5 walk their whole distance: their stance
-hip roll gives way by a few degrees, the low sole scuffs and lands 70–110 ms
-early and up to 27 mm short (their robot.toml sets 0.09–0.1).
+is what makes Mk.1 and Mk.4 walk their whole distance: their stance hip
+roll gives way by a few degrees, the low sole scuffs and lands 70–110 ms
+early and up to 27 mm short (their robot.toml sets 0.09 and 0.1; Mk.5 walks
+at the paper's timing in its own setting, 0.7 s and 50 mm).
 
 Walk: a double support of one period (the weight shift: both legs move as a
 parallelogram from rest to the first step's initial state, a quintic so the
