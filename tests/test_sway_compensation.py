@@ -216,3 +216,8 @@ def test_the_default_sway_width_follows_the_period_and_keeps_the_reference_zmp_i
         margin = support_margin(p.zmp_ref, p.feet, p.support, robot.sole_length, robot.sole_width)
         assert margin.min() > 0.0, (period, margin.min())
     assert plan(robot, "sway", {"step_period": 2.0, "sway_width": 0.03, "iterations": 0}).params["sway_width"] == 0.03
+    from gait_designer.planners import get_planner
+
+    entry = get_planner("sway").to_json_for(robot)
+    (width,) = [e for e in entry["params"] if e["name"] == "sway_width"]
+    assert width["follows"] == ["com_height", "step_period", "double_support_ratio"]

@@ -69,6 +69,8 @@ class Param:
             out["integer"] = True
         if self.robot_default is not None:
             out["robot_dependent"] = True
+        if self.follows:
+            out["follows"] = list(self.follows)
         return out
 
     def default_for(self, robot: Robot | None, *, provisional: bool = False) -> float | str:
