@@ -44,7 +44,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
-import scipy.signal
 
 from gait_designer.planners.errors import ParamError
 from gait_designer.robots import GRAVITY  # [m/s²], the default g of (C1)–(C2)
@@ -216,6 +215,16 @@ def _closed_loop(model: CartTable, G_I: float, G_x: np.ndarray) -> tuple[np.ndar
     return M, N
 
 
+def _convolve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The full linear convolution of ``a`` (…, N) and ``b`` (…, M) along the last axis, by FFT (numpy's pocketfft;
+    real in, real out).  ``scipy.signal`` would do the same, but importing it costs about a second."""
+    n = a.shape[-1] + b.shape[-1] - 1
+    size = 1 << (n - 1).bit_length()
+    if np.iscomplexobj(a) or np.iscomplexobj(b):
+        return np.fft.ifft(np.fft.fft(a, size) * np.fft.fft(b, size), size)[..., :n]
+    return np.fft.irfft(np.fft.rfft(a, size) * np.fft.rfft(b, size), size)[..., :n]
+
+
 def preview_feedforward(ref: np.ndarray, gains: PreviewGains) -> np.ndarray:
     """f(k) = −Σ_{j=1..N_L} G_p(j) p_ref(k+j) for every k, the reference held at its last value past the end.
 
@@ -227,10 +236,8 @@ def preview_feedforward(ref: np.ndarray, gains: PreviewGains) -> np.ndarray:
     padded = np.concatenate((ref[1:], tail), axis=0)  # p_ref(k+1) ... past the end
     # correlate each column with G_p: out[k] = Σ_j G_p[j] padded[k + j]
     kernel = gains.G_p[::-1]
-    if padded.ndim == 1:
-        out = scipy.signal.fftconvolve(padded, kernel, mode="valid")
-    else:
-        out = scipy.signal.fftconvolve(padded, kernel[:, None], mode="valid", axes=0)
+    full = _convolve(np.moveaxis(padded, 0, -1), kernel)           # 'valid' part: the kernel wholly inside
+    out = np.moveaxis(full[..., kernel.size - 1: padded.shape[0]], -1, 0)
     return -out[: ref.shape[0]]
 
 
@@ -333,8 +340,9 @@ def _propagate(gains: PreviewGains, ref: np.ndarray, f: np.ndarray, state0: np.n
         eta = np.empty((4, k, n), dtype=complex)
         steps = np.arange(n)
         for i in range(4):
-            # η(m) = λ η(m−1) + g(m−1): a first-order recursive filter, started from η(0)
-            forced = scipy.signal.lfilter([0.0, 1.0], [1.0, -lam[i]], g[i], axis=-1)
+            # η(m) = λ η(m−1) + g(m−1), from η(0): the forced part is Σ_{j<m} λ^(m−1−j) g(j), a convolution
+            forced = np.zeros((k, n), dtype=complex)
+            forced[:, 1:] = _convolve(g[i], lam[i] ** steps)[:, : n - 1]
             eta[i] = forced + eta0[i][:, None] * lam[i] ** steps[None, :]
         zeta = np.einsum("ij,jkn->nik", V, eta).real
         return zeta
