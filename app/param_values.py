@@ -38,17 +38,36 @@ def searching(spec: Planner, robot: Robot) -> list[str]:
     return [p.name for p in spec.params if p.name not in robot_set and search_pending(p, robot)]
 
 
-def carried_over(spec: Planner, robot: Robot, source: Mapping[str, Any], *,
-                 provisional: bool = False) -> dict[str, Any]:
-    """The defaults of ``spec``, with the valid values of parameters of the same name taken from ``source``."""
-    out = defaults(spec, robot, provisional=provisional)
+def completed(spec: Planner, robot: Robot, given: Mapping[str, Any], *, provisional: bool = False) -> dict[str, Any]:
+    """``given`` with every other parameter of ``spec`` at the default a plan of them takes (a default that follows
+    a given value follows it); where ``given`` does not resolve, the defaults with ``given`` laid over them."""
+    from gait_designer.planners.common.params import resolve
+
+    try:
+        return dict(resolve(spec.params, given, robot=robot, planner=spec.name, provisional=provisional))
+    except PlannerError:
+        return {**defaults(spec, robot, provisional=provisional), **given}
+
+
+def carried_over(spec: Planner, robot: Robot, source: Mapping[str, Any], *, provisional: bool = False,
+                 source_defaults: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """The defaults of ``spec``, with the valid values of parameters of the same name taken from ``source`` — except
+    where ``robot``'s robot.toml sets the parameter for ``spec`` and ``source`` holds only its own planner's default
+    (``source_defaults``): the robot's setting for this planner wins over another planner's default."""
+    from gait_designer.planners.common.params import robot_set_defaults
+
+    fixed = robot_set_defaults(robot, spec.name)
+    given: dict[str, Any] = {}
     for p in spec.params_for(robot):
-        if p.name in source:
-            try:
-                out[p.name] = p.coerce(source[p.name])
-            except PlannerError:
-                pass
-    return out
+        if p.name not in source:
+            continue
+        if p.name in fixed and source_defaults is not None and source[p.name] == source_defaults.get(p.name):
+            continue
+        try:
+            given[p.name] = p.coerce(source[p.name])
+        except PlannerError:
+            pass
+    return completed(spec, robot, given, provisional=provisional)
 
 
 def follow_robot(spec: Planner, values: Mapping[str, Any], old: Robot, new: Robot, *,
@@ -61,6 +80,7 @@ def follow_robot(spec: Planner, values: Mapping[str, Any], old: Robot, new: Robo
     old_set, new_set = robot_set_defaults(old, spec.name), robot_set_defaults(new, spec.name)
     old_defaults = defaults(spec, old, provisional=provisional)
     new_defaults = defaults(spec, new, provisional=provisional)
+    following = [p for p in spec.params_for(old) if _follows(p, old, values)]
     for p in spec.params_for(new):
         dependent = (p.robot_default is not None or bool(p.scale)
                      or p.name in old_set or p.name in new_set)
@@ -71,7 +91,23 @@ def follow_robot(spec: Planner, values: Mapping[str, Any], old: Robot, new: Robo
                 out[p.name] = p.coerce(out[p.name])
             except PlannerError:
                 out[p.name] = new_defaults[p.name]
+    for p in following:          # still at the value it followed: it follows on the new robot, from the new values
+        if p.name not in new_set:
+            try:
+                out[p.name] = p.followed(new, out)
+            except (PlannerError, KeyError, ValueError, ArithmeticError):
+                pass
     return out
+
+
+def _follows(p: Any, robot: Robot, values: Mapping[str, Any]) -> bool:
+    """Whether ``p`` follows other parameters and ``values`` holds it at the value it follows from them."""
+    if p.follow_default is None or p.name not in values:
+        return False
+    try:
+        return abs(float(values[p.name]) - p.followed(robot, values)) <= 0.5 * float(p.step or 1e-9)
+    except (PlannerError, KeyError, ValueError, ArithmeticError, TypeError):
+        return False
 
 
 def follow_params(spec: Planner, robot: Robot, before: Mapping[str, Any], now: Mapping[str, Any],
@@ -82,14 +118,21 @@ def follow_params(spec: Planner, robot: Robot, before: Mapping[str, Any], now: M
     from gait_designer.planners.common.params import robot_set_defaults
 
     fixed = robot_set_defaults(robot, spec.name)
+    specs = {p.name: p for p in spec.params_for(robot)}
+    try:
+        specs[changed].coerce(now[changed])     # a value out of range moves nothing (its plan is refused anyway)
+    except (PlannerError, KeyError):
+        return {}
     out: dict[str, Any] = {}
-    for p in spec.params_for(robot):
+    for p in specs.values():
         if changed not in p.follows or p.name in fixed or p.name not in now:
             continue
-        try:
-            old, new = p.followed(robot, before), p.followed(robot, now)
-        except (PlannerError, KeyError, ValueError):
+        if not _follows(p, robot, {**before, p.name: now[p.name]}):
             continue
-        if abs(float(now[p.name]) - old) <= 0.5 * float(p.step or 1e-9) and new != old:
+        try:
+            new = p.followed(robot, now)
+        except (PlannerError, KeyError, ValueError, ArithmeticError):
+            continue
+        if new != now[p.name]:
             out[p.name] = new
     return out

@@ -267,8 +267,9 @@ class Session:
                 self.notify("Planner not available", str(exc))
                 self.panel.show_planner(self.planner_name)
                 return
+            own = None if values is not None else pvals.defaults(self.spec, self.robot, provisional=True)
             new = pvals.carried_over(spec, self.robot, values if values is not None else self.panel.param_values(),
-                                     provisional=True)
+                                     provisional=True, source_defaults=own)
             self.spec, self.planner_name = spec, name
             self.sequencer.start_over()
             self.panel.show_planner(name)
@@ -402,8 +403,7 @@ class Session:
                 note = f"Robot '{preset.robot}' is not offered here; the parameters were applied to {self.robot.name}."
             elif label != self.robot_label:
                 self.select_robot(label, replan=False)
-            values = pvals.defaults(planners.get_planner(preset.planner), self.robot)
-            values.update(preset.params)
+            values = pvals.completed(planners.get_planner(preset.planner), self.robot, preset.params)
             if preset.planner != self.planner_name:
                 self.select_planner(preset.planner, replan=False, values=values)
             else:

@@ -179,8 +179,11 @@ def resolve(specs: Sequence[Param], values: Mapping[str, Any] | None = None, *, 
             out[p.name] = p.default_for(robot, provisional=provisional)
     for p in specs:            # defaults that follow other parameters, from their resolved values
         if robot is not None and p.follow_default is not None and p.name not in values and p.name not in own \
-                and p.name not in robot_defaults:
-            out[p.name] = p.followed(robot, out)
+                and p.name not in robot_defaults and all(name in out for name in p.follows):
+            try:
+                out[p.name] = p.followed(robot, out)
+            except (ArithmeticError, ValueError):   # values the follow cannot take: the robot's default stands
+                pass
     return out
 
 

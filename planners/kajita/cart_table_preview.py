@@ -217,7 +217,8 @@ def _closed_loop(model: CartTable, G_I: float, G_x: np.ndarray) -> tuple[np.ndar
 
 def _convolve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """The full linear convolution of ``a`` (…, N) and ``b`` (…, M) along the last axis, by FFT (numpy's pocketfft;
-    real in, real out).  ``scipy.signal`` would do the same, but importing it costs about a second."""
+    real when both are real, complex otherwise).  ``scipy.signal`` would do the same, but importing it costs about
+    a second."""
     n = a.shape[-1] + b.shape[-1] - 1
     size = 1 << (n - 1).bit_length()
     if np.iscomplexobj(a) or np.iscomplexobj(b):
@@ -260,9 +261,9 @@ def simulate(ref: np.ndarray, gains: PreviewGains, *, start: np.ndarray | float 
     value past the end.
 
     The closed loop is linear and time invariant, so it is solved mode by mode
-    (eigen-decomposition of the closed-loop matrix and one first-order
-    recursive filter per mode, in C), with the sample-by-sample form as a
-    fall-back for an ill-conditioned eigenbasis.
+    (eigen-decomposition of the closed-loop matrix; each mode's first-order
+    recursion is a convolution with its powers λ^m, by FFT), with the
+    sample-by-sample form as a fall-back for an ill-conditioned eigenbasis.
     """
     rel, x0, offset, squeeze = _prepare(ref, start)
     f = preview_feedforward(rel, gains) + _start_constant(rel, x0, gains, exact_start)[None, :]

@@ -12,8 +12,10 @@ The default step period is the size-scaled one, or the shortest slower one at
 which the default walk's reference ZMP stays inside the soles (a tall robot with
 narrow soles: :func:`planners.kurazume.sway_compensation.sole_keeping_period`);
 the default sway width is the one that keeps the steady-walking ZMP nearest
-the sole centres for the robot's tread and standing COG height at that
-period (:func:`planners.kurazume.sway_compensation.natural_sway_width`).
+the sole centres for the robot's tread at the walk's own step period, COG
+height and double-support ratio — it follows them wherever it is not set
+(:func:`planners.kurazume.sway_compensation.natural_sway_width`,
+``Param.follows``).
 """
 from __future__ import annotations
 
@@ -76,8 +78,9 @@ def _default_step_period(robot: Robot) -> float:
 
 @per_robot_model
 def _default_sway_width(robot: Robot) -> float:
-    """The natural sway width [m] at the defaults: the robot's tread, its standing COG height (as the slider
-    shows it) and its default step period (what :func:`_following_sway_width` gives when nothing is set)."""
+    """The natural sway width [m] at the declared defaults: the robot's tread, its standing COG height (as the
+    slider shows it) and its default step period — what a plan with nothing set takes unless its robot.toml
+    sets one of those (then :func:`_following_sway_width` of the values it sets)."""
     return _following_sway_width(robot, {"com_height": SHARED["com_height"].default_for(robot),
                                          "step_period": _default_step_period(robot),
                                          "double_support_ratio": SHARED["double_support_ratio"].default})
