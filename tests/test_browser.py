@@ -320,8 +320,8 @@ def test_explore_fills_a_heat_map_that_reads_on_hover_and_loads_on_click(browser
         assert f"step_period = {point['step_period']:.4g} s" in title and "zmp_margin_min_m = " in title
         cell.hover()
         cell.click()
-        wait_until(lambda: abs(session.panel.param_values()["step_length"] - point["step_length"]) < 1e-9, 20)
-        assert session.panel.param_values()["step_period"] == pytest.approx(point["step_period"])
+        wait_until(lambda: abs(session.panel.param_values()["step_length"] - point["step_length"]) < 1e-9
+                   and abs(session.panel.param_values()["step_period"] - point["step_period"]) < 1e-9, 20)
         wait_until(lambda: session.plan is not None
                    and session.plan.params["step_length"] == pytest.approx(point["step_length"]), 60)
         view.y.key.value = "(none)"                             # one parameter: a line plot
