@@ -211,7 +211,6 @@ class ExploreControl:
         return designs[0].index, dict(designs[0].values)
 
     def _complete(self, job: _Job) -> None:
-        self.job = None
         self.view.show_running(False)
         failed = sum(1 for r in job.rows.values() if r.get("error"))
         took = time.monotonic() - job.started
@@ -220,6 +219,7 @@ class ExploreControl:
             self.view.status.content = f"Sweep done: {words}. Click a cell to load it."
         else:
             self._tune_done(job, words)
+        self.job = None             # last: no job running means its results are in place
         self.redraw(force=True)
 
     def stop(self, why: str = "stopped") -> None:
