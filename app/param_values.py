@@ -11,9 +11,9 @@ from gait_designer.robots import Robot
 
 def defaults(spec: Planner, robot: Robot, *, provisional: bool = False) -> dict[str, Any]:
     """Every parameter's default for ``robot``: its robot.toml ``[defaults.<planner>]`` or ``[defaults]``, else the
-    robot-derived or declared
-    default for its size (the planner's own default where the robot's cannot be computed).  ``provisional``: a
-    default found by planning that is not found yet is its paper setting (:func:`searching`)."""
+    robot-derived or declared default for its size (the planner's own default where the robot's cannot be
+    computed).  ``provisional``: a default found by planning that is not found yet is its paper setting
+    (:func:`searching`)."""
     from gait_designer.planners.common.params import resolve
 
     try:
@@ -92,22 +92,26 @@ def follow_robot(spec: Planner, values: Mapping[str, Any], old: Robot, new: Robo
             except PlannerError:
                 out[p.name] = new_defaults[p.name]
     for p in following:          # still at the value it followed: it follows on the new robot, from the new values
-        if p.name not in new_set:
-            try:
-                out[p.name] = p.followed(new, out)
-            except (PlannerError, KeyError, ValueError, ArithmeticError):
-                pass
+        value = _followed(p, new, out)
+        if p.name not in new_set and value is not None:
+            out[p.name] = value
     return out
+
+
+def _followed(p: Any, robot: Robot, values: Mapping[str, Any]) -> float | None:
+    """``p.followed(robot, values)``, or None where those values cannot give it (one missing or unusable)."""
+    try:
+        return p.followed(robot, values)
+    except (PlannerError, KeyError, ValueError, ArithmeticError, TypeError):
+        return None
 
 
 def _follows(p: Any, robot: Robot, values: Mapping[str, Any]) -> bool:
     """Whether ``p`` follows other parameters and ``values`` holds it at the value it follows from them."""
     if p.follow_default is None or p.name not in values:
         return False
-    try:
-        return abs(float(values[p.name]) - p.followed(robot, values)) <= 0.5 * float(p.step or 1e-9)
-    except (PlannerError, KeyError, ValueError, ArithmeticError, TypeError):
-        return False
+    value = _followed(p, robot, values)
+    return value is not None and abs(float(values[p.name]) - value) <= 0.5 * float(p.step or 1e-9)
 
 
 def follow_params(spec: Planner, robot: Robot, before: Mapping[str, Any], now: Mapping[str, Any],
@@ -129,10 +133,7 @@ def follow_params(spec: Planner, robot: Robot, before: Mapping[str, Any], now: M
             continue
         if not _follows(p, robot, {**before, p.name: now[p.name]}):
             continue
-        try:
-            new = p.followed(robot, now)
-        except (PlannerError, KeyError, ValueError, ArithmeticError):
-            continue
-        if new != now[p.name]:
+        new = _followed(p, robot, now)
+        if new is not None and new != now[p.name]:
             out[p.name] = new
     return out
