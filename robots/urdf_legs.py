@@ -65,12 +65,15 @@ class LegChain:
     foot_frames: tuple[int, ...]
 
 
-def zero_pose(model: pin.Model, urdf_path: Path) -> ZeroPose:
-    """Frame placements, Jacobians and link geometry of ``model`` (from ``urdf_path``) at the zero pose."""
+def zero_pose(model: pin.Model, urdf_path: Path | None) -> ZeroPose:
+    """Frame placements, Jacobians and link geometry of ``model`` (from ``urdf_path``; none when it is None,
+    for a caller that needs only the joint axes) at the zero pose."""
     data = model.createData()
     q = pin.neutral(model)
     pin.computeJointJacobians(model, data, q)
     pin.framesForwardKinematics(model, data, q)
+    if urdf_path is None:
+        return ZeroPose(model=model, data=data, points={})
     shapes = urdf_shapes(urdf_path, "collision")
     have = {s.link for s in shapes}
     shapes = shapes + tuple(s for s in urdf_shapes(urdf_path, "visual") if s.link not in have)

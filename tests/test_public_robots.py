@@ -168,3 +168,25 @@ def test_a_servo_table_is_written(folders, tmp_path, name, planner):
     header, body = rows[0], rows[1:]
     assert len(body) > 50 and all(len(r) == len(header) for r in body)
     assert np.isfinite(np.array(body, dtype=float)).all()
+
+
+def test_a_hip_whose_axes_do_not_meet_reaches_every_pose_of_its_twin(tmp_path):
+    """Unitree G1's hip pitch, roll and yaw axes lie 30 and 120 mm apart along a tilted thigh: rolled or pitched,
+    its stretched leg reaches less far than its twin's, whose hip axes meet (7.9 mm of sole error at 10° of roll
+    before).  The robot walks lower than the twin by the twin's sink, so every sole is where the plan has it;
+    a robot whose legs are the twin's (TALOS) does not sink."""
+    from gait_designer.planners.furuta.twin import twin
+
+    folder = tmp_path / "g1"
+    assert main(["robot", "init", str(public_biped("g1")), "--out", str(folder), "--servo", "dynamixel-x"]) == 0
+    robot = load_robot(folder)
+    t = twin(robot)
+    assert 0.003 < t.sink < 0.015
+    p = plan(robot, "vip", {"step_period": 1.6, "lateral_length_ratio": 1.0})
+    assert p.metrics["sole_error_max_m"] < 1e-6
+    assert not [w for w in p.warnings if "off its planned place" in w]
+    assert p.base[:, 2].max() < plan(t.robot, "vip", {"step_period": 1.6, "lateral_length_ratio": 1.0}).base[:, 2].max()
+    assert p.metrics["zmp_margin_min_m"] > MARGIN
+    talos = tmp_path / "talos"
+    assert main(["robot", "init", str(public_biped("talos")), "--out", str(talos)]) == 0
+    assert twin(load_robot(talos)).sink == 0.0

@@ -63,6 +63,9 @@ if TYPE_CHECKING:
 #: numeric leg IK steps per frame when retargeting: a reachable pose converges in under 20 (Unitree G1's legs);
 #: a pose out of reach only creeps on (0.02° in steps 30–80), at twice the cost of the whole walk
 RETARGET_IK_STEPS = 30
+SINK_ROLL, SINK_PITCH = np.radians(12.0), np.radians(20.0)  # [rad] the stretched legs' poses Twin.sink is read on
+SINK_FLOOR = 1e-6          # [m] a shortfall below this needs no sink
+SINK_GAIN, SINK_MARGIN = 1.1, 2e-4   # the sink per metre of shortfall (a leaning leg gains less than it sinks), [m]
 TWIN_CACHE = 16            # twins kept (and the robots they stand for, for robot_zmp)
 ROLE_AXES = {"yaw": (pin.JointModelRZ, 2), "roll": (pin.JointModelRX, 0), "pitch": (pin.JointModelRY, 1)}
 
@@ -80,7 +83,7 @@ def needs_twin(robot: Robot) -> bool:
 
 def _leg_joints(robot: Robot) -> dict[str, list[tuple[str, str, int]]]:
     """Each leg's joints in chain order as (name, canonical role ``hip_yaw`` … ``ankle_roll``, axis sign ±1)."""
-    zp = zero_pose(robot.model, robot.urdf_path)
+    zp = zero_pose(robot.model, None)
     out = {}
     for side in SIDES:
         names = robot.legs[side].joints
@@ -181,11 +184,22 @@ class SolePose:
 @dataclass(frozen=True)
 class Twin:
     """The conventional twin of a robot (module docstring): ``robot`` the twin, ``root_offset`` the robot's root
-    origin in the twin's root frame [m], ``soles`` side → the robot's sole in the twin's sole frame."""
+    origin in the twin's root frame [m], ``soles`` side → the robot's sole in the twin's sole frame, ``sink``
+    how much lower [m] the robot's waist walks than the twin's, so that its legs reach where the twin's do.
+
+    The sink is for hips whose axes do not meet in one point (Unitree G1: pitch, roll and yaw 30 and 120 mm
+    apart along a tilted thigh): such a leg reaches less far when rolled or pitched than the twin's, whose hip
+    axes meet — up to 7 mm of G1's 0.63 m at 10° of roll with the knee stretched (Eq. 10).  Lowering the whole
+    walk by a constant leaves the knee a few degrees of bend there and puts every sole where the twin has it,
+    with no vertical acceleration: the ZMP moves by nothing but the 1 % the sink takes from the pendulum's
+    height.  It is read on the twin's stretched legs (:func:`_reach_sink`) and topped up for a walk that goes
+    beyond those poses; a robot whose legs are the twin's has none.
+    """
 
     robot: Robot
     root_offset: np.ndarray
     soles: dict[str, SolePose]
+    sink: float = 0.0
 
 
 @per_robot_model(maxsize=TWIN_CACHE)
@@ -209,7 +223,7 @@ def twin(robot: Robot) -> Twin:
                                      stand_com_height=stand_com_height(robot), servos={}, servo_stiffness={},
                                      locked_joints=(), hold={}, sole_length=robot.sole_length - 2 * dx,
                                      sole_width=robot.sole_width - 2 * dy)
-    out = Twin(robot=robot_twin, root_offset=offset, soles=soles)
+    out = Twin(robot=robot_twin, root_offset=offset, soles=soles, sink=_reach_sink(robot, robot_twin, offset, soles))
     if len(_SOURCES) > TWIN_CACHE:     # emptied with the twins, so every cached twin finds its robot
         _SOURCES.clear()
         twin.cache_clear()  # type: ignore[attr-defined]
@@ -222,13 +236,53 @@ def _on_robot(base: np.ndarray, q: np.ndarray, robot: Robot, t: Twin) -> tuple[n
     out = base.copy()
     out[:, :3] += np.einsum("nij,j->ni", quat_to_matrix(base[:, 3:7]), t.root_offset)
     Rs, ps = frame_poses(t.robot, [t.robot.legs[s].frame_id for s in SIDES], base, q)
-    q_robot = np.tile(robot.hold_q, (len(base), 1))
-    soles = {}
-    for k, side in enumerate(SIDES):
-        soles[side] = (Rs[:, k] @ t.soles[side].R, ps[:, k] + Rs[:, k] @ t.soles[side].p)
-        q_robot[:, list(robot.legs[side].columns)] = leg_ik(robot, side, out, soles[side][1], soles[side][0],
-                                                            max_iter=RETARGET_IK_STEPS).q
+    soles = {side: (Rs[:, k] @ t.soles[side].R, ps[:, k] + Rs[:, k] @ t.soles[side].p) for k, side in enumerate(SIDES)}
+    q_robot, short = _solve_legs(robot, out, soles, t.sink)
+    sink = t.sink
+    if short >= SINK_FLOOR:           # a pose beyond the ones the twin's sink was read on
+        sink += _sunk(short)
+        q_robot, _ = _solve_legs(robot, out, soles, sink)
+    out[:, 2] -= sink
     return out, q_robot, soles
+
+
+def _solve_legs(robot: Robot, base: np.ndarray, soles: dict[str, tuple[np.ndarray, np.ndarray]],
+                sink: float) -> tuple[np.ndarray, float]:
+    """The robot's joints ``(N, J)`` with each sole at ``soles`` below the waist ``base`` lowered by ``sink`` [m], and
+    the largest shortfall [m] left."""
+    low = base.copy()
+    low[:, 2] -= sink
+    q = np.tile(robot.hold_q, (len(base), 1))
+    short = 0.0
+    for side, (R, p) in soles.items():
+        ik = leg_ik(robot, side, low, p, R, max_iter=RETARGET_IK_STEPS)
+        q[:, list(robot.legs[side].columns)] = ik.q
+        short = max(short, float(ik.shortfall.max()))
+    return q, short
+
+
+def _sunk(short: float) -> float:
+    """The sink [m] that covers a shortfall ``short`` [m] (0 below ``SINK_FLOOR``): a leaning leg gains less length
+    than its hip sinks, hence the gain, and a margin."""
+    return 0.0 if short < SINK_FLOOR else SINK_GAIN * short + SINK_MARGIN
+
+
+def _reach_sink(robot: Robot, t_robot: Robot, offset: np.ndarray, soles: dict[str, SolePose]) -> float:
+    """:attr:`Twin.sink`: what the robot's legs miss [m] of the twin's stretched legs (Eq. 10) rolled by up to
+    ``SINK_ROLL`` and pitched by up to ``SINK_PITCH``, feet flat, waist upright (0 when they miss nothing)."""
+    rolls, pitches = np.meshgrid(np.linspace(-SINK_ROLL, SINK_ROLL, 9), np.linspace(-SINK_PITCH, SINK_PITCH, 9))
+    rolls, pitches = rolls.ravel(), pitches.ravel()
+    q = np.zeros((rolls.size, t_robot.model.nq - 7))
+    names = list(t_robot.model.names[2:])
+    for side in SIDES:
+        for role, value in (("hip_roll", rolls), ("hip_pitch", pitches), ("ankle_pitch", -pitches),
+                            ("ankle_roll", -rolls)):
+            q[:, names.index(f"{side}_{role}")] = value
+    base = np.tile(np.r_[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0], (rolls.size, 1))
+    Rs, ps = frame_poses(t_robot, [t_robot.legs[s].frame_id for s in SIDES], base, q)
+    targets = {side: (Rs[:, k] @ soles[side].R, ps[:, k] + Rs[:, k] @ soles[side].p) for k, side in enumerate(SIDES)}
+    base[:, :3] += offset
+    return _sunk(_solve_legs(robot, base, targets, 0.0)[1])
 
 
 def retarget(motion: Motion, robot: Robot, t: Twin) -> Motion:
