@@ -34,10 +34,10 @@ def test_the_shipped_robots_keep_the_papers_settings(name):
 
 def test_the_first_clean_candidate_wins_and_the_nearest_when_none_is_clean():
     robot, spec = load_robot("mk3"), get_planner("vip")
-    fast, faster, paper, slow = ({"step_period": 0.4}, {"step_period": 0.3}, {"step_period": 0.6},
+    fast, faster, paper, slow = ({"step_period": 0.32}, {"step_period": 0.3}, {"step_period": 0.6},
                                  {"step_period": 0.8})
     score = {c["step_period"]: clean_margin(robot, plan(robot, "vip", c)) for c in (fast, faster, paper, slow)}
-    assert score[0.3] < score[0.4] < 0.0 <= min(score[0.6], score[0.8])
+    assert score[0.3] < score[0.32] < 0.0 <= min(score[0.6], score[0.8])
     assert first_clean(robot, [fast, paper, slow], planner="vip", specs=spec.params, run=spec.run) is paper
     assert first_clean(robot, [faster, fast], planner="vip", specs=spec.params, run=spec.run) is fast
     assert first_clean(robot, [{"step_period": 9.0}, faster], planner="vip", specs=spec.params,

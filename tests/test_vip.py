@@ -134,3 +134,34 @@ def test_swing_dwell_hovers_at_both_ends_and_keeps_the_lift_and_the_footsteps(mk
         z_hover, z_paper = hover.feet[sw][i0:i1 + 1, 2], walk.feet[sw][i0:i1 + 1, 2]
         # Eq. 11's height, or higher where the re-timed sole is beyond the stretched leg (it stays stretched)
         assert (z_hover - z_paper).min() > -1e-4 and (z_hover - z_paper).max() < 0.002 and z_paper.max() > 0.01
+
+
+@pytest.mark.parametrize("name", ["mk3", "mk4", "hoap1"])
+def test_the_first_lift_off_keeps_the_zmp_on_the_lateral_model(name):
+    """The first step leaves rest with the leg leaning: Eq. 26's pelvis coupling fades in as |sin|³ there (no
+    pelvis roll acceleration at lift-off), so the multi-body ZMP as the foot lifts is the lateral model's (it was
+    3–8 mm off with sin², the trunk jerked sideways)."""
+    from gait_designer.robots import load_robot
+
+    p = plan(load_robot(name), "vip")
+    i = int(round(p.params["step_period"] / p.dt)) + 1          # the first frame of the first single support
+    assert p.support[i] == "left"
+    assert abs(p.zmp[i, 1] - p.zmp_ref[i, 1]) < 2e-3
+
+
+def test_the_robot_stands_on_its_sole_before_the_first_lift_off():
+    """At rest on one foot the ZMP is under the centre of mass: where Eq. 25's apex would put the COG beyond the
+    sole's inner edge (HOAP-1 at 0.6 s: 7.0° against the 5.9° its 60 mm sole allows), the weight shift stops
+    REST_MARGIN inside it."""
+    from gait_designer.planners.furuta import lateral_pendulum as la
+    from gait_designer.planners.furuta.lateral_pendulum import REST_MARGIN, rest_lean
+    from gait_designer.robots import load_robot
+
+    robot = load_robot("hoap1")
+    p = plan(robot, "vip")
+    lat = la.lateral_model(robot, "left", la.KAPPA_EQ31)
+    alpha = lat.alpha / math.sqrt(p.params["lateral_length_ratio"])
+    assert lat.q_m / math.cosh(alpha * p.params["step_period"] / 2) > rest_lean(robot, lat)   # the apex is beyond
+    i = int(round(p.params["step_period"] / p.dt))
+    inward = p.feet["left"][i, 1] - p.com[i, 1]            # the COG's distance inwards of the left sole centre
+    assert 0.0 < inward <= 0.5 * robot.sole_width - REST_MARGIN + 1e-3

@@ -78,6 +78,7 @@ from gait_designer.planners.furuta.leg_geometry import leg_layout, side_sign
 if TYPE_CHECKING:
     from gait_designer.robots import Robot
 
+REST_MARGIN = 0.006       # [m] the COG at rest on one sole stays this far inside its inner edge (rest_lean)
 KAPPA_EQ26 = 2.0 / 3.0   # Eq. 26: φ2 = π/2 + (2/3) φ1
 KAPPA_EQ31 = 1.0         # Eq. 31: θl2 = π/2 + θl1
 
@@ -182,6 +183,23 @@ def pendulum_roll(q_m: float, alpha: float, period: float, t: np.ndarray) -> tup
     q0 = q_m / math.cosh(alpha * period / 2)
     x = alpha * (t - period / 2)
     return q0 * np.cosh(x) - q_m, q0 * alpha * np.sinh(x), q0 * alpha ** 2 * np.cosh(x)
+
+
+def pelvis_fade(s: np.ndarray, *, rest: bool) -> np.ndarray:
+    """The fade of Eq. 26's pelvis coupling over a step's phase ``s`` = t/T: sin²(πs), 0 at both support exchanges
+    (pelvis level, both feet flat).  The first and last steps begin or end at rest with the leg leaning (ρ ≠ 0,
+    where the start and stop double supports have no pelvis roll), so there it is |sin(πs)|³: no pelvis roll
+    acceleration at lift-off or touch-down — sin²'s would jerk a heavy trunk sideways as the foot lifts (3–8 mm
+    of ZMP off the lateral model on Mk.3, Mk.4 and HOAP-1, 16 mm on Unitree G1).  The power 3 rather than 4
+    keeps the first step's ZMP within Fig. 20's 20 mm inwards on Mk.3 (sin⁴: 20.1 mm)."""
+    f = np.abs(np.sin(math.pi * np.asarray(s, dtype=float)))
+    return f ** 3 if rest else f * f
+
+
+def rest_lean(robot: Robot, lat: LateralModel) -> float:
+    """The largest lean ψ [rad] of the ankle→COG line inwards at which the robot can stand on one sole: its
+    centre of mass (and so its ZMP, at rest) ``REST_MARGIN`` inside the sole's inner edge."""
+    return math.atan(max(0.0, 0.5 * robot.sole_width - REST_MARGIN) / lat.height)
 
 
 def exchange_rate(q_m: float, alpha: float, period: float) -> float:

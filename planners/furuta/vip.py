@@ -344,9 +344,10 @@ def _plan_step(d: _Design, k: int, tau: np.ndarray, carry: _Carry,
     tt = np.concatenate([tau, [T]])
     (th1, dth1, ddth1), kick = _support_leg(d, k, tt, carry, log)
     theta, (ddl, dphi) = _swing_leg(d, sup, th1, dth1, tt)
-    phi1, dphi1, ddphi1 = _lateral_step(d.lat[sup].q_m, d.alpha[sup], T, tt, first=k == 0, last=k == n - 1)
+    phi1, dphi1, ddphi1 = _lateral_step(d.lat[sup].q_m, d.alpha[sup], T, tt, first=k == 0, last=k == n - 1,
+                                        rest=la.rest_lean(robot, d.lat[sup]))
     rho = side_sign(sup) * phi1
-    beta = (1.0 - la.KAPPA_EQ26) * rho * np.sin(math.pi * tt / T) ** 2
+    beta = (1.0 - la.KAPPA_EQ26) * rho * la.pelvis_fade(tt / T, rest=k == 0 or k == n - 1)
     pr = log.prints[sup]
     yaw_sw, yaw_pel = turning_yaws(pr.yaw, log.prints[sw].yaw, pr.yaw + (d.turn if k < n - 1 else 0.0), tt / T)
     q = single_support_joints(robot, sup, theta, roll_support=rho, roll_swing=beta + rho, pelvis_roll=beta,
@@ -425,19 +426,25 @@ def _walk_info(d: _Design, phases: list[Phase], steps_info: list[dict[str, Any]]
     return info
 
 
-def _lateral_step(q_m: float, alpha: float, T: float, t: np.ndarray, first: bool,
-                  last: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _lateral_step(q_m: float, alpha: float, T: float, t: np.ndarray, first: bool, last: bool,
+                  rest: float = math.inf) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """φ1 of one step: Eq. 25, except that the first step starts and the last one ends at the mid-step lean at rest.
 
     From rest the robot cannot reach the exchange speed of Eq. 25 within its
     feet, so the start double support shifts the weight to the mid-step lean
     ``q0 − q_m`` and the first step leaves it by a quintic that joins Eq. 25's
-    exchange state at t = T (and the last step mirrors it).
+    exchange state at t = T (and the last step mirrors it).  At rest the ZMP
+    is under the centre of mass, so that lean is kept within the sole:
+    ψ ≤ ``rest`` (:func:`planners.furuta.lateral_pendulum.rest_lean`).  On the papers' robots Eq. 25's apex
+    lies there; on a robot whose hips are far apart for its soles (Unitree
+    G1: the apex of a 1 s step puts the COG 43 mm inwards of an ankle with
+    30 mm of sole) the robot stands further over its foot before it lifts
+    the other.
     """
     phi, dphi, ddphi = la.pendulum_roll(q_m, alpha, T, t)
     if not (first or last):
         return phi, dphi, ddphi
-    apex = float(la.pendulum_roll(q_m, alpha, T, np.array([T / 2]))[0][0])
+    apex = min(float(la.pendulum_roll(q_m, alpha, T, np.array([T / 2]))[0][0]), min(rest, q_m) - q_m)
     e0 = [float(v[0]) for v in la.pendulum_roll(q_m, alpha, T, np.array([0.0]))]
     e1 = [float(v[0]) for v in la.pendulum_roll(q_m, alpha, T, np.array([T]))]
     s0 = (apex, 0.0, 0.0) if first else tuple(e0)
