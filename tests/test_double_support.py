@@ -81,7 +81,7 @@ def test_mk5_walks():
     p = plan("mk5", "double-support", {"step_period": 0.7})
     assert np.all(np.isfinite(p.q))
     assert p.series["zmp_margin_m"][p.support != "double"].min() > 0
-    assert p.warnings == []
+    assert [w.split(":")[0] for w in p.warnings] == [f"final state {p.params['final_state']}"]   # the landing note
 
 
 def test_bad_input(mk3):

@@ -87,6 +87,26 @@ def test_mk5_walks(tmp_path):
     p = plan("mk5", "final-states", {"final_state": "54mm", "step_period": 0.7})
     assert np.all(np.isfinite(p.q))
     assert p.series["zmp_margin_m"][p.support != "double"].min() > 0
-    assert p.warnings == []
+    assert [w.split(":")[0] for w in p.warnings] == ["final state 54mm"]      # only the landing note
     assert steady_lengths(p)[0] == pytest.approx(0.051, abs=0.002)
     assert math.isfinite(p.metrics["energy_J"])
+
+
+@pytest.mark.parametrize("planner", ["final-states", "double-support"])
+@pytest.mark.parametrize("row,changed", [("11mm", 0.5), ("34mm", 2.8), ("54mm", 4.3)])
+def test_a_table3_row_that_does_not_land_the_foot_says_so_with_the_angles_used(mk3, planner, row, changed):
+    """Table 3's printed angles (rounded to the degree) leave the swing ankle below the support ankle on Mk.3's
+    legs; the row is changed as little as possible to land the foot, and the plan says so: how far, by how much,
+    the printed angles and the ones used (those of info["landing_correction_deg"] for strategy II)."""
+    from gait_designer.planners.furuta.final_state_steps import TABLE3
+
+    p = plan(mk3, planner, {"final_state": row, "n_steps": 3})
+    notes = [w for w in p.warnings if w.startswith(f"final state {row}:")]
+    assert len(notes) == 1, p.warnings
+    printed = ", ".join(f"{v:.1f}" for v in TABLE3[row][0])
+    assert f"θf = ({printed}) → (" in notes[0] and f"by up to {changed:.1f}°" in notes[0]
+    if planner == "final-states":
+        used = np.asarray(TABLE3[row][0]) + np.asarray(p.info["landing_correction_deg"]) * [1, 1, 1, -1, -1]
+        assert ", ".join(f"{v:.1f}" for v in used) in notes[0]
+    assert not [w for w in plan(mk3, planner, {"final_state": "stamp", "n_steps": 3}).warnings
+                if w.startswith("final state")]

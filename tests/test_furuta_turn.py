@@ -31,7 +31,7 @@ def test_turning_walk_heads_where_the_steps_turn_it(mk3, planner, turn):
     yaws = np.array([f.yaw for f in landed])
     assert np.allclose(np.diff(yaws[:n - 1]), math.radians(turn), atol=1e-9)     # footprints 1 … n − 1
     assert yaws[n - 1] == pytest.approx(yaws[n - 2], abs=1e-12)                  # the closing one, beside
-    assert p.warnings == []
+    assert [w for w in p.warnings if not w.startswith("final state ")] == []     # but Table 3's landing note
     assert p.metrics["zmp_margin_min_m"] > 0
 
 

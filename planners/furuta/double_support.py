@@ -77,7 +77,14 @@ from gait_designer.planners.common.polynomials import cubic
 from gait_designer.planners.errors import InfeasiblePlanError
 from gait_designer.planners.furuta import lateral_pendulum as la
 from gait_designer.planners.furuta.double_support_pendulum import DoubleSupport, DoubleSupportPlan, WarmStart
-from gait_designer.planners.furuta.final_state_steps import TABLE3, landing_posture, relabel, stance, table_to_b1
+from gait_designer.planners.furuta.final_state_steps import (
+    TABLE3,
+    landing_note,
+    landing_posture,
+    relabel,
+    stance,
+    table_to_b1,
+)
 from gait_designer.planners.furuta.footprints import (
     FootLog,
     next_print,
@@ -177,6 +184,7 @@ class _Design:
     half_width: float
     lever: float
     sides: list[str]
+    landing_note: str | None = None
 
     @property
     def apex(self) -> float:
@@ -214,7 +222,9 @@ def _design(robot: Robot, params: dict[str, Any]) -> _Design:
                    S_row=S_row, crouch=crouch, v_required=v_required, g=g, com_h=com_h, L_design=L_design,
                    psi_mid=psi_mid, a_lat=lat.alpha, qm=lat.q_m, swing_h=float(params["swing_height"]), tread=tread,
                    half_width=0.5 * (tread + robot.sole_width), lever=float(hip_distance(lay, bend)),
-                   sides=["left" if k % 2 == 0 else "right" for k in range(n)])
+                   sides=["left" if k % 2 == 0 else "right" for k in range(n)],
+                   landing_note=landing_note(str(params["final_state"]), legs["left"], legs["right"], theta_row,
+                                             landing))
 
 
 def _single_support(d: _Design, k: int, ii: np.ndarray, tau: np.ndarray, state: tuple[float, ...] | None,
@@ -281,7 +291,7 @@ def run(robot: Robot, params: dict[str, Any], ctx: PlanContext) -> Motion:
     log = FootLog(robot)
     joints = WalkJoints(robot)
     ds_info: list[dict[str, Any]] = []
-    warnings: list[str] = []
+    warnings: list[str] = [d.landing_note] if d.landing_note else []
     steps_info: list[dict[str, Any]] = []
     state = None          # (θ1, θ2, θ̇1, θ̇2, φ1, φ̇1) of the support leg at the start of a single support
     priors: list[WarmStart] = []   # each double support's (ω², pivot) and Jacobian, to start the next of its kind from

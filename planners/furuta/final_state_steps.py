@@ -106,6 +106,35 @@ def landing_posture(sup: LegLayout, sw: LegLayout, theta: np.ndarray, iterations
     return out
 
 
+LANDING_NOTE_DEG = 0.05     # [deg] a landing correction smaller than this goes unreported
+
+
+def landing_note(label: str, sup: LegLayout, sw: LegLayout, theta_row: np.ndarray,
+                 theta_f: np.ndarray) -> str | None:
+    """The plan's warning when the final state ``label`` as given (``theta_row``, §B1) does not put the swing foot
+    on the floor and :func:`landing_posture` changed it to ``theta_f``: how far the ankle was off and both sets of
+    angles in Table 3's convention [deg]; None when nothing was changed (more than ``LANDING_NOTE_DEG``).
+
+    On the shipped robots Table 3's rows leave the swing ankle below the support ankle (the printed angles are
+    rounded to the degree): the 11 mm row by 0.1 mm, corrected by up to 0.5°; the 34 mm row by 1.3 mm, by 2.8°;
+    the 54 mm row by 3.1 mm, by 4.3°.
+    """
+    change = np.degrees(np.asarray(theta_f) - np.asarray(theta_row))
+    if np.max(np.abs(change)) <= LANDING_NOTE_DEG:
+        return None
+    _, z = stance(sup, sw, theta_row)
+    zero = np.zeros(5)
+    given, used = b1_to_table(theta_row, zero)[0], b1_to_table(theta_f, zero)[0]
+    where = "above" if z > 0 else "below"
+    return (f"final state {label}: as given its angles leave the swing ankle {abs(z) * 1000:.1f} mm {where} the "
+            f"support ankle, so the foot lands with them changed by up to {np.max(np.abs(change)):.1f}° (the least "
+            f"change that puts it on the floor at the same stance): θf = ({_degrees(given)}) → ({_degrees(used)})°")
+
+
+def _degrees(values: np.ndarray) -> str:
+    return ", ".join(f"{v:.1f}" for v in values)
+
+
 def clearance_amplitude(sup: LegLayout, sw: LegLayout, theta_mid: np.ndarray, height: float) -> float:
     """φs [rad] of the swing-knee term that lifts the swing ankle by ``height`` [m] above its level at mid-step."""
     if height <= 0:

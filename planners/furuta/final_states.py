@@ -23,7 +23,8 @@ confirms the reading.  The table's swing-leg angles leave the swing ankle
 up to 3 mm below the support ankle on the shipped robots, so the row is
 changed as little as possible (least squares over θ1, θ2, θ4, θ5) to put
 the foot on the floor at the row's stance; the corrections (a few degrees)
-are reported in ``info``.
+are reported in ``info`` and, with the angles as printed and as used, in
+the plan's warnings (:func:`planners.furuta.final_state_steps.landing_note`).
 
 At the support exchange the swing leg becomes the support leg: the new
 state is ``θ1' = −θ5, θ2' = −θ4, θ3' = θ3, θ4' = −θ2, θ5' = −θ1`` (and the
@@ -92,6 +93,7 @@ from gait_designer.planners.furuta.final_state_steps import (
     StepPlan,
     b1_to_table,
     clearance_amplitude,
+    landing_note,
     landing_posture,
     model_zmp_sagittal,
     relabel,
@@ -212,6 +214,7 @@ class _Design:
     rate_row: np.ndarray
     theta_f: np.ndarray
     theta_rest: np.ndarray
+    landing_note: str | None = None
 
 
 def _design(robot: Robot, params: dict[str, Any]) -> _Design:
@@ -228,12 +231,15 @@ def _design(robot: Robot, params: dict[str, Any]) -> _Design:
     turn = math.radians(float(params["turn"]))
     require_hip_yaw(robot, turn)
     first = "left"
+    theta_f = landing_posture(legs["left"], legs["right"], theta_row)
     return _Design(robot=robot, T=T, n=n, legs=legs, models=models, lat=lat, g=models["left"].gravity,
                    lean=-math.radians(float(params["lateral_lean"])), lrate=math.radians(float(params["lateral_rate"])),
                    swing_h=float(params["swing_height"]), turn=turn,
                    sides=[first if k % 2 == 0 else other(first) for k in range(n)], theta_row=theta_row,
-                   rate_row=rate_row, theta_f=landing_posture(legs["left"], legs["right"], theta_row),
-                   theta_rest=landing_posture(legs["left"], legs["right"], table_to_b1(*REST)[0]))
+                   rate_row=rate_row, theta_f=theta_f, theta_rest=landing_posture(legs["left"], legs["right"],
+                                                                                   table_to_b1(*REST)[0]),
+                   landing_note=landing_note(str(params["final_state"]), legs["left"], legs["right"], theta_row,
+                                             theta_f))
 
 
 def check_steady_step(d: _Design, params: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
@@ -408,7 +414,8 @@ def run(robot: Robot, params: dict[str, Any], ctx: PlanContext) -> Motion:
     }
     if n >= 5:
         info["cycle_s"] = [phases[3].t0, phases[3].t0 + 2 * T]
-    motion = assemble(robot, dt, [start_ds] + motions + [stop_ds], footsteps, info)
+    motion = assemble(robot, dt, [start_ds] + motions + [stop_ds], footsteps, info,
+                      [d.landing_note] if d.landing_note else [])
     label_double(robot, motion, boundary)
     return motion
 
