@@ -25,6 +25,7 @@ from gait_designer.app.cli_simulate import add_compensation_arg, add_sim_args
 from gait_designer.app.errors import AppError
 from gait_designer.planners import GaitPlan
 from gait_designer.planners.errors import PlannerError, PresetError
+from gait_designer.planners.kurazume.table1 import paper_energy_cycle
 from gait_designer.robots import Robot
 from gait_designer.robots.errors import RobotError
 
@@ -277,6 +278,10 @@ def summary_text(result: GaitPlan) -> str:
         f"waist height range {fmt('waist_height_range_m', 1000, ' mm', '.1f')}; "
         f"fastest joint {fmt('joint_speed_max_rad_s', 1, ' rad/s')}",
     ]
+    paper = paper_energy_cycle(result.robot, result.planner)
+    if paper is not None:
+        lines.append(f"  Kurazume Table I gives {paper:.1f} J per cycle for this walk on HOAP-1's own motors; ours "
+                     "comes from an estimated actuator model (the robot.toml's servo_model)")
     if m.get("iterations_run") is not None:
         lines.append(f"  iterations {m['iterations_run']}, converged {m.get('converged')}")
     if result.warnings:

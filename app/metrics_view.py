@@ -9,6 +9,7 @@ import math
 from typing import Any
 
 from gait_designer.planners import GaitPlan
+from gait_designer.planners.kurazume.table1 import actuator_model_note, paper_energy_cycle
 from gait_designer.robots import Robot
 
 #: (metric key, label, unit shown, factor from the stored SI value, digits)
@@ -55,12 +56,17 @@ def metrics_markdown(plan: GaitPlan, robot: Robot | None = None) -> str:
         if key in m:
             unit_txt = f" {unit}" if unit else ""
             rows.append(f"| {label} | {format_value(m[key], factor, digits)}{unit_txt} |")
+    paper = paper_energy_cycle(plan.robot, plan.planner)
+    if paper is not None:
+        rows.insert(3, "| Actuator energy per cycle, Kurazume Table I (the paper, HOAP-1's own motors) | "
+                       f"{paper:.1f} J |")
     head = f"**{plan.planner}** on **{plan.robot}** · {plan.n} frames · {plan.duration:.2f} s"
     if robot is not None:
         limits = [v for v in robot.velocity_limits if math.isfinite(v)]
         if limits:
             head += f" · servo speed limit {min(limits):.1f} rad/s"
-    return head + "\n\n" + "\n".join(rows)
+    foot = f"\n\nActuator energy from {actuator_model_note(robot)}." if robot is not None and paper is not None else ""
+    return head + "\n\n" + "\n".join(rows) + foot
 
 
 def warnings_markdown(plan: GaitPlan) -> str:
@@ -113,4 +119,16 @@ def compare_markdown(plan: GaitPlan | None, pinned: GaitPlan | None) -> str:
         unit_txt = f" [{unit}]" if unit else ""
         rows.append(f"| {label}{unit_txt} | {format_value(va, factor, digits)} | {format_value(vb, factor, digits)} "
                     f"| {diff} |")
+        if key == "electrical_energy_cycle_J":
+            rows += _paper_row(plan, pinned)
     return "\n".join(rows)
+
+
+def _paper_row(plan: GaitPlan, pinned: GaitPlan) -> list[str]:
+    """Table I's figures for the two plans (none when the paper gives neither), with their ratio as Table I's."""
+    pa, pb = paper_energy_cycle(plan.robot, plan.planner), paper_energy_cycle(pinned.robot, pinned.planner)
+    if pa is None and pb is None:
+        return []
+    ratio = f"× {pa / pb:.2f}" if pa is not None and pb is not None else "—"
+    return [f"| … the paper's (Kurazume Table I, HOAP-1) [J] | {format_value(pa, 1.0, 1)} | "
+            f"{format_value(pb, 1.0, 1)} | {ratio} |"]

@@ -83,6 +83,8 @@ PAPER_MAP: dict[str, str] = {
     "Kurazume Fig. 15 (plot)": _FIG + "figs_kurazume.fig15",
     "Kurazume Fig. 16 (plot)": _FIG + "figs_kurazume.fig16",
     "Kurazume Table I (plot)": _FIG + "figs_kurazume.table1",
+    "Kurazume Table I (the paper's joules)": _K + "table1.paper_energy_cycle",
+    "Both papers' numbers beside ours (fidelity.md)": _FIG + "fidelity.measure",
     # Furuta et al., the ESYS humanoids Mk.1-Mk.5, strategies I-IV
     "Furuta Eq. 2": _F + "five_link.mass_matrix",
     "Furuta Eqs. 10-11": _F + "five_link.constrained_configuration",

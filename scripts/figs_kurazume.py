@@ -28,10 +28,13 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from gait_designer.planners.kurazume.table1 import TABLE1_ENERGY_CYCLE_J, TEXT_ENERGY_CYCLE_J  # noqa: E402
+
 PAPER = {
     "period_s": 4.0, "iterations": 100, "knee_acc_max": 500.0,
-    "energy_conventional_J": 13.3, "energy_proposed_J": 6.5,            # Table I
-    "energy_conventional_text_J": 11.9, "energy_proposed_text_J": 7.6,  # Sec. V-A text
+    "energy_conventional_J": TABLE1_ENERGY_CYCLE_J["sway"], "energy_proposed_J": TABLE1_ENERGY_CYCLE_J["straight"],
+    "energy_conventional_text_J": TEXT_ENERGY_CYCLE_J["sway"],
+    "energy_proposed_text_J": TEXT_ENERGY_CYCLE_J["straight"],
 }
 SWAY_STYLE = dict(color="tab:blue", lw=1.2, label="conventional (sway)")
 STRAIGHT_STYLE = dict(color="tab:red", lw=1.2, label="proposed (straight)")

@@ -2,6 +2,8 @@
 
     python scripts/figures.py OUT_DIR [--only fig10,fig12] [--dt 0.01] [--steps 8] [--list]
 
+Without ``--only`` it also writes ``OUT_DIR/fidelity.md``, the papers' numbers beside ours (``fidelity.py``).
+
 Figure functions live in plotting modules beside this file that do not plan
 (``figs_kurazume.py``, and ``figs_furuta.py`` when it exists); each defines
 ``FIGURES = {name: Figure(scenario, draw, caption)}``.  This script builds the
@@ -110,6 +112,10 @@ def main(argv: list[str] | None = None) -> int:
             data[fig.scenario] = builder(args)
         path = fig.draw(data[fig.scenario], args.out)
         print(path)
+    if not args.only:                 # the whole set: the papers' numbers beside ours too
+        from fidelity import write_fidelity
+
+        print(write_fidelity(args.out / "fidelity.md", args.dt))
     return 0
 
 

@@ -118,10 +118,29 @@ def test_table1_straight_legs_halve_the_actuators_energy_per_cycle(paper):
     mech = {k: p.metrics["energy_cycle_J"] for k, p in (("sway", sway), ("straight", straight))}
     print(f"\nenergy per cycle, electrical: {el['sway']:.1f} J → {el['straight']:.1f} J "
           f"({el['straight'] / el['sway']:.2f}); mechanical: {mech['sway']:.2f} J → {mech['straight']:.2f} J")
-    assert el["straight"] <= 0.65 * el["sway"], (el, mech)
+    assert el["straight"] <= 0.55 * el["sway"], (el, mech)
     for p in (sway, straight):
         assert 0.0 < p.metrics["energy_cycle_J"] < p.metrics["electrical_energy_cycle_J"]
         assert p.metrics["electrical_energy_cycle_J"] < p.metrics["electrical_energy_J"]
+
+
+def test_table1_joules_are_shown_beside_the_papers_with_the_actuator_model_named(paper):
+    """The Metrics panel, the compare view and the command-line summary show Table I's joules beside ours and
+    say that HOAP-1's actuator model is an estimate; robots the paper does not measure show none."""
+    from gait_designer.app.cli import summary_text
+    from gait_designer.app.metrics_view import compare_markdown, metrics_markdown
+
+    _, sway, straight, _ = paper
+    robot = load_robot("hoap1")
+    panel = metrics_markdown(straight, robot)
+    assert "Kurazume Table I (the paper, HOAP-1's own motors) | 6.5 J |" in panel
+    assert "estimated actuator model (Dynamixel XM430-W210 class" in panel and "not published" in panel
+    assert "| 13.3 |" not in panel
+    assert "| … the paper's (Kurazume Table I, HOAP-1) [J] | 6.5 | 13.3 | × 0.49 |" in compare_markdown(straight, sway)
+    assert "Kurazume Table I gives 13.3 J per cycle" in summary_text(sway)
+    other = plan("mk3", "sway", {"n_steps": 2, "iterations": 0})
+    assert "Table I (the paper" not in metrics_markdown(other, load_robot("mk3"))
+    assert "the paper's" not in compare_markdown(other, sway) or "| — | 13.3 | — |" in compare_markdown(other, sway)
 
 
 def test_kurazume_presets_start_both_patterns_from_the_conventional_low_waist():
@@ -168,6 +187,22 @@ def test_linear_probe_picks_the_circle_search_candidate():
     same = np.all(np.abs(circle - linear) < 1e-12, axis=1)[mask]
     assert same.mean() > 0.9
     assert np.any(circle[mask, 2] > 0)         # bent knees: the search lifts the COG
+
+
+def test_the_gradient_search_reaches_the_walk_of_the_circle_search():
+    """ΔP_min by the index gradient from two probes (the default) against Fig. 6's circle of eight candidates
+    solved one by one, over the whole convergent calculation at the paper's settings (the straight-legged
+    preset, 100 iterations): the same walk within half a millimetre, the same stretched knee and energy."""
+    path = next(PRESETS.glob("*kurazume_hoap1_straight*.json"))
+    preset = parse_preset(path.read_bytes(), source=path.name)
+    walks = {m: plan(preset.robot, "straight", dict(preset.params, probe=m, dt=0.02, n_steps=6))
+             for m in ("linear", "circle")}
+    a, b = walks["linear"], walks["circle"]
+    assert a.params["probe"] == "linear" == PLANNER.params[[p.name for p in PLANNER.params].index("probe")].default
+    assert np.abs(a.com - b.com).max() < 6e-4 and np.abs(a.base[:, 2] - b.base[:, 2]).max() < 5e-4
+    assert a.metrics["knee_angle_max_deg"] == pytest.approx(b.metrics["knee_angle_max_deg"], abs=0.05)
+    assert a.metrics["electrical_energy_cycle_J"] == pytest.approx(b.metrics["electrical_energy_cycle_J"], rel=2e-3)
+    assert a.metrics["ksi_mean"] == pytest.approx(b.metrics["ksi_mean"], rel=0.05)
 
 
 def test_bound_acceleration_meets_the_bound_and_leaves_smooth_trajectories_alone():
