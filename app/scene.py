@@ -33,7 +33,7 @@ from viser.extras import ViserUrdf
 
 from gait_designer.app import planview as pv
 from gait_designer.app.plots import margin_of
-from gait_designer.app.urdf_view import Poses, UrdfPoser, load_urdf
+from gait_designer.app.urdf_view import Poses, UrdfPoser, robot_urdf
 from gait_designer.planners import GaitPlan
 from gait_designer.robots import Robot
 
@@ -98,7 +98,7 @@ class PlanScene:
                    cell_color=(215, 215, 215), section_color=(170, 170, 170), plane_color=(250, 250, 250),
                    plane_opacity=0.6, shadow_opacity=0.15, position=(0.0, 0.0, -0.0002))
         self._base = s.add_frame(self._n("/robot"), show_axes=False)
-        self._urdf = ViserUrdf(target, load_urdf(robot.urdf_path), root_node_name=self._n("/robot"))
+        self._urdf = robot_urdf(target, robot, self._n("/robot"))
         self._urdf_joints = tuple(self._urdf.get_actuated_joint_names())
         self._poser = UrdfPoser(self._urdf)
         s.add_frame(self._n("/footprints"), show_axes=False)
@@ -324,8 +324,8 @@ class PlanScene:
         same_robot = tuple(plan.joint_names) == tuple(self.robot.joint_names)
         if same_robot and self._ghost is None:
             self._ghost_base = s.add_frame(self._n("/pinned/robot"), show_axes=False)
-            self._ghost = ViserUrdf(self.target, load_urdf(self.robot.urdf_path),
-                                    root_node_name=self._n("/pinned/robot"), mesh_color_override=(150, 150, 170, 0.35))
+            self._ghost = robot_urdf(self.target, self.robot, self._n("/pinned/robot"),
+                                     mesh_color_override=(150, 150, 170, 0.35))
             self._ghost_poser = UrdfPoser(self._ghost)
         elif not same_robot and self._ghost is not None:
             s.remove_by_name(self._n("/pinned/robot"))

@@ -28,7 +28,7 @@ import viser
 from viser.extras import ViserUrdf
 
 from gait_designer.app import planview as pv
-from gait_designer.app.urdf_view import Poses, UrdfPoser, load_urdf
+from gait_designer.app.urdf_view import Poses, UrdfPoser, robot_urdf
 from gait_designer.robots import Robot
 
 #: the simulated robot's colour and opacity, and the COP trace's colour (RGB 0-255)
@@ -75,8 +75,8 @@ class SimScene:
             with self.target.atomic():
                 if self._urdf is None:
                     self._frame = self._scene.add_frame(self._n("/sim/robot"), show_axes=False)
-                    self._urdf = ViserUrdf(self.target, load_urdf(self.robot.urdf_path),
-                                           root_node_name=self._n("/sim/robot"), mesh_color_override=SIM_ROBOT)
+                    self._urdf = robot_urdf(self.target, self.robot, self._n("/sim/robot"),
+                                            mesh_color_override=SIM_ROBOT)
                     self._poser = UrdfPoser(self._urdf)
                 names = tuple(self._urdf.get_actuated_joint_names())
                 q = pv.reorder_columns(np.asarray(result.q, dtype=float),

@@ -10,7 +10,7 @@ import yourdfpy
 from viser.extras import ViserUrdf
 
 from gait_designer.app.viser_internals import urdf_joint_frames
-from gait_designer.robots.geometry import resolve_mesh
+from gait_designer.robots.geometry import collada_up, resolve_mesh
 from gait_designer.robots.rotations import axis_angle_quat, matrix_to_quat, quat_multiply
 
 #: per-frame poses of the moving joints: (N, K, 4) wxyz and (N, K, 3) positions
@@ -20,9 +20,36 @@ Poses = tuple[np.ndarray, np.ndarray]
 def load_urdf(urdf_path: Path) -> yourdfpy.URDF:
     """A yourdfpy URDF with its visual meshes, ``package://`` and relative mesh paths resolved beside the file."""
     urdf_path = Path(urdf_path)
-    return yourdfpy.URDF.load(str(urdf_path), build_scene_graph=True, load_meshes=True,
+    urdf = yourdfpy.URDF.load(str(urdf_path), build_scene_graph=True, load_meshes=True,
                               build_collision_scene_graph=False, load_collision_meshes=False,
                               filename_handler=functools.partial(resolve_mesh_path, folder=urdf_path.parent))
+    _upright_collada(urdf)
+    return urdf
+
+
+def _upright_collada(urdf: yourdfpy.URDF) -> None:
+    """Turn the meshes of ``.dae`` files that declare another up axis (Y_UP) onto z, as the robot model reads them
+    (``robots.geometry.collada_up``; the URDF's mesh scale is uniform in practice, and the turn commutes with it)."""
+    scene = getattr(urdf, "scene", None)
+    for geom in (scene.geometry.values() if scene is not None else ()):
+        path = getattr(geom, "metadata", {}).get("file_path")
+        up = collada_up(Path(path)) if path else None
+        if up is not None:
+            T = np.eye(4)
+            T[:3, :3] = up
+            geom.apply_transform(T)
+
+
+def robot_urdf(target: Any, robot: Any, root_node_name: str, **options: Any) -> ViserUrdf:
+    """A ``ViserUrdf`` of ``robot`` under ``root_node_name`` (the frame that holds the plan's ``base``): through a
+    fixed frame turned by the robot's ``[root] rpy`` when its root link does not face forward
+    (``robots.urdf_model``), so the root link lies at base · root_rotation."""
+    R = np.asarray(getattr(robot, "root_rotation", np.eye(3)), dtype=float)
+    if not np.allclose(R, np.eye(3), atol=1e-12):
+        root_node_name = f"{root_node_name}/root_link"
+        target.scene.add_frame(root_node_name, wxyz=tuple(matrix_to_quat(R)), position=(0.0, 0.0, 0.0),
+                               show_axes=False)
+    return ViserUrdf(target, load_urdf(robot.urdf_path), root_node_name=root_node_name, **options)
 
 
 def resolve_mesh_path(fname: str, folder: Path) -> str:

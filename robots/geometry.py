@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import functools
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -82,6 +83,30 @@ def resolve_mesh(filename: str, urdf_dir: Path) -> Path | None:
     return next((c for c in candidates if c.is_file()), None)
 
 
+#: a COLLADA file's declared up axis → the rotation that puts it on z, as URDF viewers and simulators read it
+#: (trimesh leaves the file's coordinates as they are)
+COLLADA_UP: dict[str, np.ndarray] = {
+    "Y": np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]]),      # +90° about x: y → z
+    "X": np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]) @ np.array(
+        [[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]]),                 # x → z
+}
+_UP_AXIS = re.compile(rb"<up_axis>\s*([XYZ])_UP\s*</up_axis>")
+
+
+def collada_up(path: Path) -> np.ndarray | None:
+    """The rotation (3, 3) from a ``.dae`` file's declared ``<up_axis>`` (Y_UP or X_UP) to z up, or None (Z_UP, no
+    declaration, another format).  Read from the file's first 64 kB, its ``<asset>``."""
+    if path.suffix.lower() != ".dae":
+        return None
+    try:
+        with path.open("rb") as f:
+            head = f.read(65536)
+    except OSError:
+        return None
+    m = _UP_AXIS.search(head)
+    return COLLADA_UP.get(m.group(1).decode()) if m else None
+
+
 def _mesh_vertices(path: Path | None, scale: tuple[float, ...]) -> np.ndarray | None:
     if path is None:
         return None
@@ -94,6 +119,9 @@ def _mesh_vertices(path: Path | None, scale: tuple[float, ...]) -> np.ndarray | 
         return None
     if vertices.ndim != 2 or vertices.shape[0] == 0:
         return None
+    up = collada_up(path)
+    if up is not None:
+        vertices = vertices @ up.T
     return vertices * np.asarray(scale, dtype=float)
 
 

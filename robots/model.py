@@ -27,6 +27,8 @@ import pinocchio as pin
 
 from gait_designer.robots.errors import RobotError, UnknownRobotError
 from gait_designer.robots.servos import SERVO_TYPES, Servo
+from gait_designer.robots.urdf_model import check_urdf_xml as check_urdf_xml  # re-exported
+from gait_designer.robots.urdf_model import pinocchio_model, root_rotation, turn_root
 
 __all__ = ["ROBOTS_DIR", "SHIPPED_ROBOTS", "SIDES", "Leg", "Robot", "list_robots", "load_robot", "robot_folder"]
 
@@ -70,7 +72,9 @@ class Robot:
     number or choice}}), one planner's defaults, which take precedence over ``defaults``;
     ``hold`` the ``[hold]`` table: joints outside the legs and the angle [rad]
     the planners hold them at (0 for the others, :attr:`hold_q`); ``limits``
-    the ``[limits]`` table (``step_length_max_m``), checked by the planners' evaluation.
+    the ``[limits]`` table (``step_length_max_m``), checked by the planners' evaluation; ``root_rotation``
+    the ``[root] rpy``: the URDF root link's orientation (3, 3) in the walking frame that ``model``'s root
+    joint carries (``robots.urdf_model``; a viewer of the URDF poses its root link at base · root_rotation).
     """
 
     name: str
@@ -91,6 +95,7 @@ class Robot:
     planner_defaults: dict[str, dict[str, float | str]] = field(default_factory=dict)
     hold: dict[str, float] = field(default_factory=dict)
     limits: dict[str, float] = field(default_factory=dict)
+    root_rotation: np.ndarray = field(default_factory=lambda: np.eye(3), repr=False, compare=False)
 
     @property
     def hold_q(self) -> np.ndarray:
@@ -219,6 +224,8 @@ def _build(folder: Path) -> Robot:
     if not urdf_path.is_file():
         raise RobotError(f"the URDF '{urdf_path}' does not exist", path=toml_path, key="urdf")
     model, locked = pinocchio_model(urdf_path)
+    root_rot = _root(toml_path, data)
+    model = turn_root(model, root_rot)
     joint_names = tuple(model.names[2:])  # names[0] is the universe, names[1] the free-flyer root
     legs = {side: _leg(toml_path, data, side, model, joint_names) for side in SIDES}
     _check_masses(urdf_path, model, legs)
@@ -239,76 +246,18 @@ def _build(folder: Path) -> Robot:
         joint_names=joint_names, legs=legs, sole_length=sole_length, sole_width=sole_width,
         stand_com_height=com_height, servos=servos, info=dict(info), locked_joints=locked,
         servo_stiffness=stiffness, defaults=defaults, planner_defaults=planner_defaults, hold=hold, limits=limits,
+        root_rotation=root_rot,
     )
 
 
-URDF_MAX_BYTES = 20_000_000   # [bytes] a larger URDF is refused (meshes are separate files)
-
-
-def check_urdf_xml(urdf_path: Path) -> None:
-    """Refuse a URDF that is too large or whose XML declares a DTD or entities (parsed with defusedxml)."""
-    import defusedxml.ElementTree as SafeET
-    from defusedxml import DefusedXmlException
-
-    size = urdf_path.stat().st_size
-    if size > URDF_MAX_BYTES:
-        raise RobotError(f"the URDF is {size / 1e6:.1f} MB, over the {URDF_MAX_BYTES / 1e6:.0f} MB cap; "
-                         "move meshes out of it", path=urdf_path)
-    try:
-        root = SafeET.parse(str(urdf_path)).getroot()
-    except DefusedXmlException:
-        raise RobotError("the URDF declares a DTD or XML entities, which are refused; remove the <!DOCTYPE> "
-                         "and <!ENTITY> lines", path=urdf_path) from None
-    except SafeET.ParseError as exc:
-        raise RobotError(f"the URDF is not well-formed XML ({exc}); fix it", path=urdf_path) from None
-    if root.tag != "robot":
-        raise RobotError(f"expected a <robot> root element, found <{root.tag}>", path=urdf_path)
-    _check_tree(urdf_path, root)
-
-
-def _check_tree(urdf_path: Path, root: Any) -> None:
-    """The links and joints form one tree: known links, one parent per link, one root, no loop."""
-    links = [el.get("name") for el in root.findall("link")]
-    parent_of: dict[str, str] = {}
-    for joint in root.findall("joint"):
-        name = joint.get("name")
-        parent, child = joint.find("parent"), joint.find("child")
-        if parent is None or child is None or parent.get("link") not in links or child.get("link") not in links:
-            raise RobotError(f"joint '{name}' must name an existing <parent link> and <child link>", path=urdf_path)
-        if child.get("link") in parent_of:
-            raise RobotError(f"link '{child.get('link')}' has two parent joints; a URDF is a tree", path=urdf_path)
-        parent_of[child.get("link")] = parent.get("link")
-    roots = [link for link in links if link not in parent_of]
-    if len(roots) != 1:
-        raise RobotError(f"expected one root link, found {len(roots)} ({', '.join(roots) or 'a loop'}); a URDF is a "
-                         "tree", path=urdf_path)
-    for link in links:
-        seen = set()
-        while link in parent_of:
-            if link in seen:
-                raise RobotError(f"the joints around link '{link}' form a loop; a URDF is a tree", path=urdf_path)
-            seen.add(link)
-            link = parent_of[link]
-
-
-def pinocchio_model(urdf_path: Path) -> tuple[pin.Model, tuple[str, ...]]:
-    """The URDF as a pinocchio model with a free-flyer root, and the joints locked at zero (not 1-DOF).
-
-    The XML is checked first (:func:`check_urdf_xml`).  Raises :class:`RobotError` naming the file.
-    """
-    check_urdf_xml(urdf_path)
-    try:
-        model = pin.buildModelFromUrdf(str(urdf_path), pin.JointModelFreeFlyer())
-    except Exception as exc:  # pinocchio raises plain ValueError/RuntimeError with a parser message
-        reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise RobotError(f"cannot parse the URDF ({reason})", path=urdf_path) from None
-    locked_ids = [jid for jid in range(2, model.njoints) if model.joints[jid].nq != 1 or model.joints[jid].nv != 1]
-    locked = tuple(model.names[jid] for jid in locked_ids)
-    if locked_ids:
-        model = pin.buildReducedModel(model, locked_ids, pin.neutral(model))
-    if model.njoints < 2 or model.joints[1].nq != 7:
-        raise RobotError("expected a URDF with a single root link and actuated joints", path=urdf_path)
-    return model, locked
+def _root(path: Path, data: dict[str, Any]) -> np.ndarray:
+    """The optional ``[root] rpy``: the URDF root link's orientation in the robot's walking frame."""
+    table = _table(path, data, "root", required=False)
+    unknown = sorted(set(table) - {"rpy"})
+    if unknown:
+        raise RobotError("unknown key; [root] takes rpy = [roll, pitch, yaw] (rad)", path=path,
+                         key=f"root.{unknown[0]}")
+    return root_rotation(_triple(path, table, "root", "rpy")) if "rpy" in table else np.eye(3)
 
 
 LIMIT_KEYS = ("step_length_max_m",)

@@ -15,7 +15,10 @@ joints' roles and the feet) this module reads
   order), direction 1, offset 0, limits from the URDF's ``<limit>`` (angle,
   velocity, effort = stall torque);
 * published-style figures for ``[info]``: mass from the inertials, leg length
-  (hip centre to sole), the DOF.
+  (hip centre to sole), the DOF;
+* the way the root link faces (:func:`root_yaw`, from the knees' flexion):
+  when its x axis is not the robot's forward direction (iCub: backwards),
+  ``[root] rpy`` turns it, and everything above is read in the walking frame.
 
 ``[stand] com_height`` is left out: the loader derives it
 (``robots.stand``).  Joints outside the legs are held at zero by the
@@ -35,9 +38,10 @@ import numpy as np
 import pinocchio as pin
 
 from gait_designer.robots.errors import RobotError
-from gait_designer.robots.model import SIDES, pinocchio_model
+from gait_designer.robots.model import SIDES
 from gait_designer.robots.servos import SERVO_TYPES
 from gait_designer.robots.urdf_legs import LegChain, ZeroPose, find_legs, zero_pose
+from gait_designer.robots.urdf_model import pinocchio_model, root_rotation, turn_root
 
 __all__ = ["InferredLeg", "InferredRobot", "folder_urdf", "infer_robot"]
 
@@ -45,6 +49,7 @@ SOLE_FACE_TOLERANCE = 1e-3    # [m] points this close to a foot's lowest point m
 SOLE_FRAME_TOLERANCE = 2e-3   # [m] an existing frame this close to the sole centre, and level, is the sole frame
 MIN_SOLE_SIZE = 0.01          # [m] a sole face narrower than this is no sole (a point or an edge)
 HOLD_CLEARANCE_DEG = 5.0      # [deg] a joint outside the legs is held at least this far inside its URDF limits
+FACING_SNAP_DEG = 5.0         # [deg] a root yaw this close to a multiple of 90° is taken as that multiple
 
 
 @dataclass(frozen=True)
@@ -82,6 +87,7 @@ class InferredRobot:
     locked: tuple[str, ...]
     servos: dict[str, dict[str, float | int | str]] = field(default_factory=dict)
     hold: dict[str, float] = field(default_factory=dict)
+    root_yaw: float = 0.0
 
 
 def _sole_face(zp: ZeroPose, chain: LegChain) -> tuple[np.ndarray, tuple[float, float]]:
@@ -194,12 +200,43 @@ def _hold_inside_limits(model: pin.Model, held: tuple[str, ...]) -> dict[str, fl
     return out
 
 
+def root_yaw(zp: ZeroPose, chains: dict[str, LegChain]) -> float:
+    """The yaw [rad] of the URDF root link in the robot's walking frame (module ``robots.urdf_model``): the
+    robot faces where a knee's flexion (the larger side of its range from zero) does not move the ankle —
+    the ankle swings backwards.  Snapped to a multiple of 90° within ``FACING_SNAP_DEG``; 0 when the knees
+    do not tell (a knee range symmetric about zero, or an axis that is not horizontal)."""
+    model, data = zp.model, zp.data
+    back = np.zeros(2)
+    for chain in chains.values():
+        knee = chain.joint_ids[[i for i, r in enumerate(chain.roles) if r == "pitch"][1]]
+        iq = model.joints[knee].idx_q
+        lo, hi = float(model.lowerPositionLimit[iq]), float(model.upperPositionLimit[iq])
+        if not (np.isfinite(lo) and np.isfinite(hi)) or abs(hi + lo) < 1e-6:
+            return 0.0
+        J = pin.getJointJacobian(model, data, knee, pin.ReferenceFrame.WORLD)
+        axis = J[3:, model.joints[knee].idx_v]
+        ankle = data.oMi[chain.joint_ids[-1]].translation - data.oMi[knee].translation
+        back += (1.0 if hi + lo > 0 else -1.0) * np.cross(axis, ankle)[:2]
+    if np.linalg.norm(back) < 1e-9:
+        return 0.0
+    yaw = -math.atan2(-back[1], -back[0])           # the root link's x seen from the forward direction
+    snap = round(yaw / (math.pi / 2)) * (math.pi / 2)
+    out = snap if abs(yaw - snap) < math.radians(FACING_SNAP_DEG) else yaw
+    out = math.atan2(math.sin(out), math.cos(out))
+    return 0.0 if abs(out) < 1e-12 else out
+
+
 def infer_robot(urdf_path: Path, *, servo_type: str | None = None) -> InferredRobot:
     """The :class:`InferredRobot` of a URDF file (module docstring)."""
     urdf_path = Path(urdf_path).resolve()
     model, locked = pinocchio_model(urdf_path)
     zp = zero_pose(model, urdf_path)
     chains = find_legs(zp)
+    yaw = root_yaw(zp, chains)
+    if yaw:                           # the root link faces another way: read everything in the walking frame
+        model = turn_root(model, root_rotation((0.0, 0.0, yaw)))
+        zp = zero_pose(model, urdf_path)
+        chains = find_legs(zp)
     legs = {side: _leg(zp, chains[side]) for side in SIDES}
     in_legs = {j for leg in legs.values() for j in leg.joints}
     hips = [zp.data.oMi[chains[s].joint_ids[0]].translation[2] for s in SIDES]
@@ -211,4 +248,4 @@ def infer_robot(urdf_path: Path, *, servo_type: str | None = None) -> InferredRo
         sole_width=min(leg.sole_size[1] for leg in legs.values()),
         mass=float(sum(i.mass for i in model.inertias)), leg_length=float(np.mean(np.subtract(hips, soles))),
         dof=model.nv - 6, held=held, locked=locked, servos=_servo_map(model, legs, servo_type),
-        hold=_hold_inside_limits(model, held))
+        hold=_hold_inside_limits(model, held), root_yaw=yaw)

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import math
 
 from gait_designer.robots.model import SIDES
 from gait_designer.robots.robot_init import InferredLeg, InferredRobot
@@ -51,12 +52,23 @@ def _servo_lines(robot: InferredRobot) -> list[str]:
     return out
 
 
+def _facing(yaw: float) -> str:
+    """Where a root link turned by ``yaw`` [rad] in the walking frame points its x axis, in words."""
+    deg = round(math.degrees(yaw)) % 360
+    return {180: "backwards", 90: "to the robot's left", 270: "to the robot's right"}.get(deg, f"{deg}° from forward")
+
+
 def robot_toml_text(robot: InferredRobot, *, urdf: str, stand_com_height: float | None = None) -> str:
     """The robot.toml of ``robot``; ``urdf`` the path written to its ``urdf`` key (relative to the file or
     absolute); ``stand_com_height`` [m], when given, is shown as the derived value in a comment."""
     lines = [f"# {robot.name}: inferred by `gait-designer robot init` from {robot.urdf_path.name}.",
              "# Every value below was read from the URDF at its zero pose; edit what does not match your robot.",
              f"name = {json.dumps(robot.name)}", f"urdf = {json.dumps(urdf)}", ""]
+    if robot.root_yaw:
+        lines += [f"[root]   # the URDF root link faces {_facing(robot.root_yaw)}: its orientation in the robot's "
+                  "walking frame", "# (x forward, y left, z up), read from the knees' flexion; the frames below "
+                  "are in that frame",
+                  f"rpy = [0.0, 0.0, {robot.root_yaw!r}]   # [rad] roll, pitch, yaw", ""]
     for side in SIDES:
         lines += _leg_lines(robot.legs[side])
     lines += ["[sole]   # the smaller of the two feet's lowest faces",

@@ -4,7 +4,8 @@ Each goes through ``gait-designer robot init`` (with ``--servo dynamixel-x``, as
 type would) → every planner at its defaults → the ZMP inside the support polygon with 3 mm to spare,
 the reported ZMP equal to pinocchio's centroidal-dynamics ZMP, a finite joint table, a servo table written.
 
-The robots are full-size humanoids (TALOS 90 kg with arms and grippers, Romeo with mesh feet), far from
+The robots are full-size humanoids (TALOS 90 kg with arms and grippers, Romeo with mesh feet, iCub whose
+root link faces backwards and whose COLLADA meshes declare Y_UP), far from
 the ESYS robots Furuta et al. designed strategies I–IV for: their defaults there are the ones the planners
 find by planning (``planners.common.default_search``, ``planners.furuta.robot_defaults``).
 """
@@ -25,7 +26,7 @@ from gait_designer.robots import load_robot
 from gait_designer.robots.rotations import base_to_pinocchio
 from gait_designer.testing.public_robots import public_biped
 
-ROBOTS = ("talos", "romeo")
+ROBOTS = ("talos", "romeo", "icub")
 #: (robot, planner) → what goes wrong at the defaults (strict: a fix shows up as an unexpected pass)
 KNOWN: dict[tuple[str, str], str] = {}
 INFEASIBLE = {k for k, why in KNOWN.items() if "infeasible" in why}

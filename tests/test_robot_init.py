@@ -1,7 +1,8 @@
 """``gait-designer robot init``: robot folders from URDFs in other makers' conventions (tests/data/variants).
 
 The variants are written by ``tests/data/make_variants.py`` from mk3: renamed joints with negated axes, a
-root link above the waist, fixed joints inside the legs, feet meshes by ``package://``, pitch-before-roll
+root link above the waist, a root link facing backwards with COLLADA (Y_UP) feet, fixed joints inside the
+legs, feet meshes by ``package://``, pitch-before-roll
 hips and roll-before-pitch ankles, arms with a head on a continuous joint and a mimic finger.  Their twin
 ``conventional`` is mk3 without its sole links, so every sole frame there is inferred too.
 """
@@ -25,7 +26,7 @@ from gait_designer.robots.stand import stand_com_height
 
 ROOT = Path(__file__).resolve().parent.parent
 VARIANTS = ROOT / "tests" / "data" / "variants"
-SAME_AS_TWIN = ("renamed_negated", "torso_root", "fixed_in_legs", "package_meshes")
+SAME_AS_TWIN = ("renamed_negated", "torso_root", "fixed_in_legs", "package_meshes", "backward_root")
 IK_PLANNERS = ("sway", "straight", "preview")
 FURUTA = ("vip", "final-states", "double-support", "multiphase")
 #: [m] agreement of a variant's walk with its twin's: the multiphase planner's double support stops its
@@ -61,6 +62,70 @@ def test_init_writes_a_robot_toml_that_loads_with_the_legs_and_soles(folders, va
     assert inferred.legs["left"].roles == expected
     if variant == "renamed_negated":
         assert set(inferred.legs["left"].signs) == {-1}
+
+
+def test_a_root_link_facing_backwards_is_turned_by_root_rpy(folders):
+    """iCub's convention (root x backwards, y to the right): robot init reads the forward direction from the
+    knees' flexion and writes ``[root] rpy`` (yaw π), so left is left and the walk goes where the robot
+    faces; a forward root writes no [root]."""
+    import math
+
+    doc = tomllib.loads((folders["backward_root"] / "robot.toml").read_text())
+    assert abs(abs(doc["root"]["rpy"][2]) - math.pi) < 1e-12 and doc["root"]["rpy"][:2] == [0.0, 0.0]
+    assert "root" not in tomllib.loads((folders["conventional"] / "robot.toml").read_text())
+    robot = load_robot(folders["backward_root"])
+    assert robot.legs["left"].joints[0] == "l_hip_yaw" and robot.zero_pose_soles["left"][1] > 0
+    assert np.allclose(robot.root_rotation, np.diag([-1.0, -1.0, 1.0]), atol=1e-12)
+
+
+def test_root_rpy_is_checked(tmp_path):
+    from gait_designer.robots.errors import RobotError
+
+    folder = _init(tmp_path, "conventional")
+    text = (folder / "robot.toml").read_text()
+    for bad, key in (("[root]\nrpy = [0, 0]\n", "root.rpy"), ("[root]\nyaw = 1.0\n", "root.yaw")):
+        (folder / "robot.toml").write_text(text + "\n" + bad)
+        with pytest.raises(RobotError, match=key.replace(".", r"\.")):
+            load_robot(folder)
+
+
+def test_a_collada_mesh_declaring_y_up_is_read_with_z_up():
+    """A COLLADA file's <up_axis> Y_UP is turned onto z (as URDF viewers read it; trimesh leaves the file's
+    coordinates): the Y_UP foot box of backward_root is 75 × 60 mm along x and y, 6 mm high."""
+    from gait_designer.robots.geometry import collada_up, urdf_shapes
+
+    path = VARIANTS / "backward_root" / "meshes" / "foot_plate.dae"
+    assert collada_up(path) is not None
+    assert collada_up(VARIANTS / "package_meshes" / "meshes" / "foot_plate.stl") is None
+    foot = next(s for s in urdf_shapes(VARIANTS / "backward_root" / "robot.urdf") if s.link == "l_foot")
+    assert np.ptp(foot.vertices, axis=0) == pytest.approx((0.075, 0.06, 0.006), abs=1e-7)   # float32 in the file
+
+
+def test_the_viewer_poses_a_turned_root_link_at_base_times_root_rpy(folders):
+    """The 3D view hangs the URDF under a fixed frame turned by [root] rpy, so the robot faces where it walks."""
+    from gait_designer.app.urdf_view import robot_urdf
+
+    class Scene:
+        def __init__(self):
+            self.frames = {}
+
+        def add_frame(self, name, **kw):
+            self.frames[name] = kw
+
+    class Target:
+        scene = Scene()
+
+    import gait_designer.app.urdf_view as uv
+
+    made = []
+    real, uv.ViserUrdf = uv.ViserUrdf, lambda target, urdf, root_node_name, **kw: made.append(root_node_name)
+    try:
+        robot_urdf(Target, load_robot(folders["backward_root"]), "/robot")
+        robot_urdf(Target, load_robot(folders["conventional"]), "/other")
+    finally:
+        uv.ViserUrdf = real
+    assert made == ["/robot/root_link", "/other"]
+    assert np.allclose(np.abs(Target.scene.frames["/robot/root_link"]["wxyz"]), (0.0, 0.0, 0.0, 1.0), atol=1e-12)
 
 
 def _root_offset(robot) -> np.ndarray:

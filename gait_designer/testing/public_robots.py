@@ -14,6 +14,7 @@ PUBLIC_BIPEDS: dict[str, str] = {
     "talos": "talos_data/robots/talos_reduced.urdf",        # PAL Robotics TALOS, 1.75 m, 90 kg, arms and grippers
     "romeo": "romeo_description/urdf/romeo_small.urdf",     # Aldebaran Romeo, 1.4 m, mesh feet
     "g1": "g1_description/urdf/g1_29dof_rev_1_0.urdf",      # Unitree G1, contact spheres under the feet
+    "icub": "icub_description/robots/icub_reduced.urdf",    # IIT iCub: root link facing backwards, Y_UP meshes
 }
 
 

@@ -10,9 +10,12 @@ twin in the shipped robots' conventions (mk3 without its sole links):
 * ``package_meshes``: the feet's collision geometry as an STL box by ``package://`` (in ``meshes/``);
 * ``roll_before_pitch``: hips pitch-then-roll and ankles roll-then-pitch (the axes of each pair swapped);
 * ``arms_head``: mk3 plus two 3-joint arms, a head on a continuous joint and a gripper finger with a mimic joint;
+* ``backward_root``: a massless root link ``base_link`` whose x axis points backwards and y to the right (iCub's
+  convention), the feet's collision geometry a COLLADA box that declares ``Y_UP``, no sole links;
 * ``scaled_x4``: mk3 four times as large (lengths × 4, masses × 64, inertias × 1024), a robot of a 0.84 m leg.
 
-The kinematics and masses of the first four equal the twin's exactly, so their walks must equal its walk.
+The kinematics and masses of the first four (and of ``backward_root``) equal the twin's exactly, so their walks
+must equal its walk.
 """
 from __future__ import annotations
 
@@ -127,6 +130,44 @@ def package_meshes(folder: Path) -> ET.Element:
     return root
 
 
+def _box_dae_y_up(path: Path, size: tuple[float, float, float]) -> None:
+    """A box of ``size`` (x, y, z, z up) as a COLLADA file that declares ``Y_UP``: its coordinates are the box
+    turned so that its height lies along the file's y (and its width along −z)."""
+    import re
+
+    import trimesh
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    x, y, z = size
+    text = trimesh.creation.box(extents=(x, z, y)).export(file_type="dae")
+    text = text.decode() if isinstance(text, bytes) else text
+    if "<up_axis>" in text:
+        text = re.sub(r"<up_axis>\s*[XYZ]_UP\s*</up_axis>", "<up_axis>Y_UP</up_axis>", text)
+    else:
+        text = text.replace("</asset>", "<up_axis>Y_UP</up_axis></asset>", 1)
+    path.write_text(text)
+
+
+def backward_root(folder: Path) -> ET.Element:
+    root = _load()
+    _drop_soles(root)
+    base = ET.Element("link", name="base_link")
+    joint = ET.Element("joint", name="base_to_waist", type="fixed")
+    ET.SubElement(joint, "parent", link="base_link")
+    ET.SubElement(joint, "child", link="waist")
+    ET.SubElement(joint, "origin", xyz="0 0 0", rpy="0 0 3.141592653589793")
+    root.insert(0, joint)
+    root.insert(0, base)
+    _box_dae_y_up(folder / "meshes" / "foot_plate.dae", (0.075, 0.06, 0.006))
+    for side in SIDES:
+        foot = next(link for link in root.findall("link") if link.get("name") == f"{side}_foot")
+        geometry = foot.find("collision").find("geometry")
+        geometry.clear()
+        ET.SubElement(geometry, "mesh", filename="meshes/foot_plate.dae")
+    root.set("name", "backward_root")
+    return root
+
+
 def roll_before_pitch() -> ET.Element:
     root = _load()
     joints = {j.get("name"): j for j in root.findall("joint")}
@@ -225,9 +266,10 @@ def main() -> None:
         folder = OUT / name
         folder.mkdir(parents=True, exist_ok=True)
         ET.ElementTree(make()).write(folder / "robot.urdf", xml_declaration=True, encoding="utf-8")
-    folder = OUT / "package_meshes"
-    folder.mkdir(parents=True, exist_ok=True)
-    ET.ElementTree(package_meshes(folder)).write(folder / "robot.urdf", xml_declaration=True, encoding="utf-8")
+    for name, make in (("package_meshes", package_meshes), ("backward_root", backward_root)):
+        folder = OUT / name
+        folder.mkdir(parents=True, exist_ok=True)
+        ET.ElementTree(make(folder)).write(folder / "robot.urdf", xml_declaration=True, encoding="utf-8")
 
 
 if __name__ == "__main__":
