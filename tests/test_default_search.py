@@ -105,3 +105,20 @@ def test_the_plan_the_search_accepted_is_the_plan_of_the_defaults(variant_robots
         np.testing.assert_array_equal(getattr(again, name), getattr(first, name))
     assert {k: v for k, v in again.metrics.items() if k != "plan_time_s"} == \
         {k: v for k, v in first.metrics.items() if k != "plan_time_s"}
+
+
+@pytest.mark.parametrize("planner", ["vip", "multiphase", "sway"])
+def test_the_search_scores_a_motion_as_its_evaluation_would(planner):
+    """The search judges a candidate on its multi-body ZMP alone (no inverse dynamics): the same margin as the
+    full evaluation's, to rounding."""
+    from gait_designer.planners import get_planner
+    from gait_designer.planners.common.context import PlanContext
+    from gait_designer.planners.common.default_search import motion_clean_margin
+    from gait_designer.planners.common.evaluate import evaluate
+
+    robot, spec = load_robot("mk4"), get_planner(planner)
+    for cand in ({"step_period": 0.5}, {"step_period": 0.4}):
+        params = resolve(spec.params, cand, robot=robot, planner=planner)
+        motion = spec.run(robot, params, PlanContext())
+        full = clean_margin(robot, evaluate(robot, motion, planner=planner, params=params))
+        assert motion_clean_margin(robot, motion) == pytest.approx(full, abs=1e-12)

@@ -54,8 +54,22 @@ Run = Callable[[Any, dict[str, Any], PlanContext], Motion]
 
 def clean_margin(robot: Robot, plan: GaitPlan) -> float:
     """How far [m] ``plan`` is from clean (module docstring): ≥ 0 when clean, negative by the shortfall."""
-    margin = np.asarray(plan.series["zmp_margin_m"], dtype=float)
-    reference = support_margin(plan.zmp_ref, plan.feet, plan.support, robot.sole_length, robot.sole_width)
+    return _clean(robot, np.asarray(plan.series["zmp_margin_m"], dtype=float), plan.zmp_ref, plan.feet, plan.support)
+
+
+def motion_clean_margin(robot: Robot, motion: Motion) -> float:
+    """:func:`clean_margin` of a motion not yet evaluated: its multi-body ZMP alone (Eqs. 7–8, the evaluation's
+    to rounding), without the inverse dynamics and the rest that the evaluation adds — a third of a candidate's
+    cost on a 29-joint humanoid."""
+    from gait_designer.robots.zmp import multibody_zmp
+
+    zmp = multibody_zmp(robot, np.asarray(motion.base, float), np.asarray(motion.q, float), motion.dt)
+    margin = support_margin(zmp, motion.feet, motion.support, robot.sole_length, robot.sole_width)
+    return _clean(robot, margin, motion.zmp_ref, motion.feet, motion.support)
+
+
+def _clean(robot: Robot, margin: np.ndarray, zmp_ref: np.ndarray, feet: Any, support: Any) -> float:
+    reference = support_margin(np.asarray(zmp_ref, float), feet, support, robot.sole_length, robot.sole_width)
     need = np.where(reference < 0.0, DEFAULT_MARGIN, np.clip(reference - REFERENCE_SLACK, 0.0, DEFAULT_MARGIN))
     return float(np.min(margin - need))
 
@@ -76,12 +90,11 @@ def first_clean(robot: Robot, candidates: Iterable[Candidate], *, planner: str, 
         try:
             params = resolve(specs, cand, robot=robot, planner=planner)
             motion = run(robot, params, PlanContext())
-            result = evaluate(robot, motion, planner=planner, params=params)
-            score = clean_margin(robot, result)
+            score = motion_clean_margin(robot, motion)
         except PlannerError:
             continue
-        if score >= 0.0:
-            _LAST[planner] = (robot.model, params, result)
+        if score >= 0.0:          # evaluated in full once, for the first plan of the defaults
+            _LAST[planner] = (robot.model, params, evaluate(robot, motion, planner=planner, params=params))
             return cand
         if best is None or score > best[0]:
             best = (score, cand)
