@@ -110,3 +110,36 @@ def test_a_table3_row_that_does_not_land_the_foot_says_so_with_the_angles_used(m
         assert ", ".join(f"{v:.1f}" for v in used) in notes[0]
     assert not [w for w in plan(mk3, planner, {"final_state": "stamp", "n_steps": 3}).warnings
                 if w.startswith("final state")]
+
+
+@pytest.mark.parametrize("planner", ["final-states", "double-support"])
+def test_final_state_step_length_walks_the_asked_step(mk3, planner):
+    """final_state=step_length solves the final state for step_length from Table 3's rows (linear between the rows
+    at their stances on these legs, then landed at exactly that step): every steady step is that long, at a row's
+    own stance it is that row, and Mk.5's 50 mm at 0.7 s can be asked of strategies II and III."""
+    from gait_designer.planners.furuta.final_state_steps import TABLE3, landing_posture, stance, table_to_b1
+    from gait_designer.planners.furuta.leg_geometry import leg_layout
+
+    for length in (0.02, 0.045, 0.06):
+        p = plan(mk3, planner, {"final_state": "step_length", "step_length": length, "n_steps": 5})
+        steady = [st["step_length_m"] for st in p.info["steps"][:-1]]
+        assert np.allclose(steady, length, atol=1e-6), (length, steady)
+        assert not [w for w in p.warnings if w.startswith("final state")]
+    legs = leg_layout(mk3, "left"), leg_layout(mk3, "right")
+    row = table_to_b1(*TABLE3["34mm"])[0]
+    at_row = stance(*legs, landing_posture(*legs, row))[0]
+    a = plan(mk3, "final-states", {"final_state": "step_length", "step_length": at_row, "n_steps": 4})
+    b = plan(mk3, "final-states", {"final_state": "34mm", "n_steps": 4})
+    assert np.allclose(a.info["final_state_deg"], b.info["final_state_deg"], atol=1e-6)
+    mk5 = plan("mk5", planner, {"final_state": "step_length", "step_length": 0.05, "step_period": 0.7})
+    assert mk5.info["steps"][1]["step_length_m"] == pytest.approx(0.05, abs=1e-6)
+    assert mk5.metrics["zmp_margin_min_m"] > 0
+    with pytest.raises(ParamError, match="step_length=.*Table 3's rows"):
+        plan(mk3, planner, {"final_state": "step_length", "step_length": 0.1})
+
+
+def test_every_planner_takes_a_step_length():
+    from gait_designer.planners import available_planners, get_planner
+
+    for name in available_planners():
+        assert "step_length" in [p.name for p in get_planner(name).params], name

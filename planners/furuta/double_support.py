@@ -78,10 +78,12 @@ from gait_designer.planners.errors import InfeasiblePlanError
 from gait_designer.planners.furuta import lateral_pendulum as la
 from gait_designer.planners.furuta.double_support_pendulum import DoubleSupport, DoubleSupportPlan, WarmStart
 from gait_designer.planners.furuta.final_state_steps import (
+    STEP_CHOICE,
     TABLE3,
     landing_note,
     landing_posture,
     relabel,
+    row_for_step,
     stance,
     table_to_b1,
 )
@@ -121,8 +123,12 @@ PARAMS: tuple[Param, ...] = (
     searched(shared("step_period", default=0.6, min=0.3, max=1.5,
                     help="duration T of one step: single plus double support"), _DEFAULTS, _SEARCHED),
     searched(shared("double_support_ratio", default=0.25, min=0.1, max=0.5), _DEFAULTS, _SEARCHED),
-    searched(Param("final_state", "Final state", "34mm", choices=("11mm", "34mm", "54mm", "stamp"),
-                   help="landing posture of the single supports (a row of Table 3, or stepping on the spot)"),
+    shared("step_length", default=0.034, max=0.1,
+           help="steady step length when final_state is step_length: the landing posture is solved for it from "
+                "Table 3's rows (a row walks its own step)"),
+    searched(Param("final_state", "Final state", "34mm", choices=("11mm", "34mm", "54mm", "stamp", STEP_CHOICE),
+                   help="landing posture of the single supports (a row of Table 3, stepping on the spot, or "
+                        "step_length: solved from the rows for the step length)"),
              _DEFAULTS, _SEARCHED),
     Param("knee_bend", "Knee bend", 20.0, 5.0, 45.0, 1.0, "deg",
           "support-knee flexion at touch-down and lift-off (shock absorption, Sec. 3.6)"),
@@ -201,11 +207,14 @@ def _design(robot: Robot, params: dict[str, Any]) -> _Design:
     turn = math.radians(float(params["turn"]))
     require_hip_yaw(robot, turn)
     legs = {s: leg_layout(robot, s) for s in SIDES}
-    theta_table, rate_table = TABLE3[str(params["final_state"])]
+    solved = params["final_state"] == STEP_CHOICE
+    step = float(params["step_length"]) if solved else None
+    theta_table, rate_table = (row_for_step(legs["left"], legs["right"], step) if solved
+                               else TABLE3[str(params["final_state"])])
     k = size_scale("rate", size_factor(robot))            # Mk.3's rates on a robot of another size (final_states)
     theta_row, rate_row = table_to_b1(theta_table, tuple(r * k for r in rate_table))
     bend = math.radians(float(params["knee_bend"]))
-    landing = landing_posture(legs["left"], legs["right"], theta_row)
+    landing = landing_posture(legs["left"], legs["right"], theta_row, step=step)
     theta_f, S_row = crouched_landing(legs["left"], legs["right"], landing, bend)
     crouch = [float(v) for v in crouch_angles(legs["left"], bend)]
     th_req, w_req = relabel(theta_f, rate_row)            # what strategy II would start the next step with
@@ -223,8 +232,8 @@ def _design(robot: Robot, params: dict[str, Any]) -> _Design:
                    psi_mid=psi_mid, a_lat=lat.alpha, qm=lat.q_m, swing_h=float(params["swing_height"]), tread=tread,
                    half_width=0.5 * (tread + robot.sole_width), lever=float(hip_distance(lay, bend)),
                    sides=["left" if k % 2 == 0 else "right" for k in range(n)],
-                   landing_note=landing_note(str(params["final_state"]), legs["left"], legs["right"], theta_row,
-                                             landing))
+                   landing_note=None if solved else landing_note(str(params["final_state"]), legs["left"],
+                                                                 legs["right"], theta_row, landing))
 
 
 def _single_support(d: _Design, k: int, ii: np.ndarray, tau: np.ndarray, state: tuple[float, ...] | None,

@@ -71,15 +71,40 @@ def stance(sup: LegLayout, sw: LegLayout, theta: np.ndarray) -> tuple[float, flo
     return x, z
 
 
-def landing_posture(sup: LegLayout, sw: LegLayout, theta: np.ndarray, iterations: int = 8) -> np.ndarray:
+#: Table 3's rows in the order of their steps (stepping on the spot: no step)
+ROWS_BY_STEP = ("stamp", "11mm", "34mm", "54mm")
+STEP_CHOICE = "step_length"      # the final_state choice that solves the final state for ``step_length``
+STEP_REACH = 1.25                # a step up to this times the 54 mm row's is extrapolated from the last two rows
+
+
+def row_for_step(sup: LegLayout, sw: LegLayout, length: float) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """Table 3's final state (θ_f [deg], θ̇_f [deg/s], its convention) for a steady step of ``length`` [m] on these
+    legs: each angle and rate linear in the step between the rows at their own stances on these legs (stepping on
+    the spot at 0; beyond the 54 mm row, the line of the last two, up to ``STEP_REACH`` times its stance).
+    :func:`landing_posture` then lands the foot at exactly ``length``.  At a row's own stance it is that row.
+    """
+    stances = np.array([stance(sup, sw, table_to_b1(*TABLE3[r])[0])[0] for r in ROWS_BY_STEP])
+    top = STEP_REACH * stances[-1]
+    if not 0.0 <= length <= top:
+        raise ParamError(f"step_length={length * 1000:.1f} mm is beyond the steps Table 3's rows solve for on "
+                         f"this robot: give 0 to {top * 1000:.0f} mm, or a row of final_state")
+    k = min(int(np.searchsorted(stances, length, side="right")) - 1, len(stances) - 2)
+    u = (length - stances[k]) / (stances[k + 1] - stances[k])
+    a, b = TABLE3[ROWS_BY_STEP[k]], TABLE3[ROWS_BY_STEP[k + 1]]
+    mix = lambda x, y: tuple(float(p + u * (q - p)) for p, q in zip(x, y))  # noqa: E731
+    return mix(a[0], b[0]), mix(a[1], b[1])
+
+
+def landing_posture(sup: LegLayout, sw: LegLayout, theta: np.ndarray, iterations: int = 8, *,
+                    step: float | None = None) -> np.ndarray:
     """θ changed as little as possible (least squares over θ1, θ2, θ4, θ5) so that the swing ankle is level
-    with the support ankle at the same stance as ``theta``'s.
+    with the support ankle at the same stance as ``theta``'s (at ``step`` [m] when given).
 
     Gauss–Newton on the two conditions with the minimum-norm step
     ``Δθ = Jᵀ (J Jᵀ)⁻¹ r``; the table's legs are nearly straight, so moving one
     joint alone would need a large angle.
     """
-    target_x, _ = stance(sup, sw, theta)
+    target_x = stance(sup, sw, theta)[0] if step is None else float(step)
     out = np.array(theta, dtype=float)
     free = [0, 1, 3, 4]
     for _ in range(iterations):

@@ -35,7 +35,11 @@ leg all along); the foot is lifted by the swing-knee term of Eq. 11,
 (zero rate at both ends: the boundary states are untouched).
 
 ``final_state`` chooses the steady row: "11mm", "34mm", "54mm", "stamp"
-(stepping on the spot: upright landing posture at rest) or "custom", which
+(stepping on the spot: upright landing posture at rest), "step_length" (the
+final state solved for the ``step_length`` parameter: each angle and rate
+linear in the step between the rows at their stances on the robot's legs,
+:func:`planners.furuta.final_state_steps.row_for_step`, then landed at exactly
+that step — a row's own stance gives the row) or "custom", which
 uses ``theta_f_1 … theta_f_5`` [deg] and ``dtheta_f_1 … dtheta_f_5``
 [deg/s] (Table 3's convention; their defaults are the 34 mm row and they are
 ignored for the other choices).  Starting and stopping (Fig. 16) are also
@@ -89,6 +93,7 @@ from gait_designer.planners.furuta import five_link as fl
 from gait_designer.planners.furuta import lateral_pendulum as la
 from gait_designer.planners.furuta.final_state_steps import (
     REST,
+    STEP_CHOICE,
     TABLE3,
     StepPlan,
     b1_to_table,
@@ -97,6 +102,7 @@ from gait_designer.planners.furuta.final_state_steps import (
     landing_posture,
     model_zmp_sagittal,
     relabel,
+    row_for_step,
     sagittal_step,
     stability_range,
     table_to_b1,
@@ -153,9 +159,13 @@ PARAMS: tuple[Param, ...] = (
     shared("n_steps", default=8, min=1),
     searched(shared("step_period", default=0.6, min=0.3, max=1.5, help="duration T of one step (one single support)"),
              _DEFAULTS, _SEARCHED),
-    searched(Param("final_state", "Final state", "34mm", choices=("11mm", "34mm", "54mm", "stamp", "custom"),
-                   help="the final state of the steady steps: a row of Table 3, stepping on the spot, or the custom "
-                        "values"), _DEFAULTS, _SEARCHED),
+    shared("step_length", default=0.034, max=0.1,
+           help="steady step length when final_state is step_length: the final state is solved for it from "
+                "Table 3's rows (a row walks its own step)"),
+    searched(Param("final_state", "Final state", "34mm",
+                   choices=("11mm", "34mm", "54mm", "stamp", "custom", STEP_CHOICE),
+                   help="the final state of the steady steps: a row of Table 3, stepping on the spot, the custom "
+                        "values, or step_length (solved from the rows for the step length)"), _DEFAULTS, _SEARCHED),
     *_final_params(),
     searched(Param("lateral_lean", "Lateral lean", 12.5, 0.0, 25.0, 0.5, "deg",
                    "mid-step lean of the legs (Table 2: 12.5°)"), _DEFAULTS, _SEARCHED),
@@ -180,7 +190,10 @@ def _steady_row(params: dict[str, Any], robot: Robot) -> tuple[tuple[float, ...]
     if choice == "custom":
         return (tuple(float(params[f"theta_f_{i}"]) for i in range(1, 6)),
                 tuple(float(params[f"dtheta_f_{i}"]) for i in range(1, 6)))
-    theta, rate = TABLE3[choice]
+    if choice == STEP_CHOICE:
+        theta, rate = row_for_step(leg_layout(robot, "left"), leg_layout(robot, "right"), float(params["step_length"]))
+    else:
+        theta, rate = TABLE3[choice]
     k = size_scale("rate", size_factor(robot))
     return theta, tuple(r * k for r in rate)
 
@@ -231,15 +244,17 @@ def _design(robot: Robot, params: dict[str, Any]) -> _Design:
     turn = math.radians(float(params["turn"]))
     require_hip_yaw(robot, turn)
     first = "left"
-    theta_f = landing_posture(legs["left"], legs["right"], theta_row)
+    solved = params["final_state"] == STEP_CHOICE
+    theta_f = landing_posture(legs["left"], legs["right"], theta_row,
+                              step=float(params["step_length"]) if solved else None)
     return _Design(robot=robot, T=T, n=n, legs=legs, models=models, lat=lat, g=models["left"].gravity,
                    lean=-math.radians(float(params["lateral_lean"])), lrate=math.radians(float(params["lateral_rate"])),
                    swing_h=float(params["swing_height"]), turn=turn,
                    sides=[first if k % 2 == 0 else other(first) for k in range(n)], theta_row=theta_row,
                    rate_row=rate_row, theta_f=theta_f, theta_rest=landing_posture(legs["left"], legs["right"],
                                                                                    table_to_b1(*REST)[0]),
-                   landing_note=landing_note(str(params["final_state"]), legs["left"], legs["right"], theta_row,
-                                             theta_f))
+                   landing_note=None if solved else landing_note(str(params["final_state"]), legs["left"],
+                                                                 legs["right"], theta_row, theta_f))
 
 
 def check_steady_step(d: _Design, params: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
