@@ -34,7 +34,7 @@ def searching(spec: Planner, robot: Robot) -> list[str]:
     from gait_designer.planners.common.default_search import search_pending
     from gait_designer.planners.common.params import robot_set_defaults
 
-    robot_set = robot_set_defaults(robot, spec.name)
+    robot_set = robot_set_defaults(robot, spec.name, spec.params)
     return [p.name for p in spec.params if p.name not in robot_set and search_pending(p, robot)]
 
 
@@ -56,7 +56,7 @@ def carried_over(spec: Planner, robot: Robot, source: Mapping[str, Any], *, prov
     (``source_defaults``): the robot's setting for this planner wins over another planner's default."""
     from gait_designer.planners.common.params import robot_set_defaults
 
-    fixed = robot_set_defaults(robot, spec.name)
+    fixed = robot_set_defaults(robot, spec.name, spec.params)
     given: dict[str, Any] = {}
     for p in spec.params_for(robot):
         if p.name not in source:
@@ -77,7 +77,7 @@ def follow_robot(spec: Planner, values: Mapping[str, Any], old: Robot, new: Robo
     from gait_designer.planners.common.params import robot_set_defaults
 
     out = dict(values)
-    old_set, new_set = robot_set_defaults(old, spec.name), robot_set_defaults(new, spec.name)
+    old_set, new_set = robot_set_defaults(old, spec.name, spec.params), robot_set_defaults(new, spec.name, spec.params)
     old_defaults = defaults(spec, old, provisional=provisional)
     new_defaults = defaults(spec, new, provisional=provisional)
     following = [p for p in spec.params_for(old) if _follows(p, old, values)]
@@ -121,7 +121,7 @@ def follow_params(spec: Planner, robot: Robot, before: Mapping[str, Any], now: M
     one the user has moved, or the robot.toml sets, stays."""
     from gait_designer.planners.common.params import robot_set_defaults
 
-    fixed = robot_set_defaults(robot, spec.name)
+    fixed = robot_set_defaults(robot, spec.name, spec.params)
     specs = {p.name: p for p in spec.params_for(robot)}
     try:
         specs[changed].coerce(now[changed])     # a value out of range moves nothing (its plan is refused anyway)

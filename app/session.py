@@ -398,11 +398,12 @@ class Session:
         """Switch to the preset's robot (when offered here) and planner, and show its parameter values."""
         with self._lock:
             label = self.context.robots.label_for(preset.robot)
-            note = ""
+            note = " ".join(preset.notes)         # e.g. a parameter under its older name, read as the current one
             if label is None:
-                note = f"Robot '{preset.robot}' is not offered here; the parameters were applied to {self.robot.name}."
+                note += f" Robot '{preset.robot}' is not offered here; the parameters went to {self.robot.name}."
             elif label != self.robot_label:
                 self.select_robot(label, replan=False)
+            note = note.strip()
             values = pvals.completed(planners.get_planner(preset.planner), self.robot, preset.params)
             if preset.planner != self.planner_name:
                 self.select_planner(preset.planner, replan=False, values=values)

@@ -254,8 +254,10 @@ NODES_ABSENT = ("names => { const m = window.__viserMutable; return names.every(
 
 def test_simulate_shows_the_simulated_robot_and_its_centre_of_pressure(page, designer):
     (session,) = designer.sessions.values()
+    session.wait_idle(60)              # the plan on screen is the one to simulate (a loaded machine is slow)
+    wait_ready(page)
     page.get_by_role("button", name="Simulate").first.click()
-    page.wait_for_function(NODES_PRESENT, arg=list(SIM_NODES), timeout=60000)
+    page.wait_for_function(NODES_PRESENT, arg=list(SIM_NODES), timeout=90000)
     verdict = page.get_by_text(re.compile(r"walks in simulation|falls at \d")).first
     verdict.wait_for(timeout=30000)
     assert session.sim.check is not None and session.sim.check.verdict_text() in verdict.text_content()

@@ -78,10 +78,22 @@ def test_ramp_to_zero_ends_at_rest(walk):
 
 
 def test_required_speed_and_kick_reported(walk):
+    """Eq. 24 as printed, F = K_kick (θ̇1s − θ̇1(0)), with K_kick from the robot's own 5-link model: F is the force
+    at the hip whose moment about the ankle is the push that gives the step its speed (F L = u_k, every step);
+    the first step gets its speed from the start double support, not a kick."""
+    L = walk.info["leg_length_m"]
     for st in walk.info["steps"]:
         assert st["dtheta1s_rad_s"] >= 0 and math.isfinite(st["kick_force_N"])
+        assert st["kick_force_N"] * L == pytest.approx(st["kick_moment_Nm"], rel=1e-9, abs=1e-12)
+    assert walk.info["steps"][0]["kick_force_N"] == 0.0
+    later = walk.info["steps"][1:]
+    for st in later:
+        if st["kick_time_s"] == walk.params["kick_time"]:
+            assert st["kick_force_N"] == pytest.approx(
+                walk.info["k_kick_N_s_per_rad"] * (st["dtheta1s_rad_s"] - st["dtheta1_0_rad_s"]), rel=1e-9)
     assert walk.series["kick_force_N"].shape == (walk.n,)
-    assert np.count_nonzero(walk.series["kick_force_N"]) == len(walk.info["steps"])
+    assert np.count_nonzero(walk.series["kick_force_N"]) == len(later)
+
 
 
 def test_mk5_walks_fig22():

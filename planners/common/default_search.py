@@ -114,7 +114,7 @@ def searched_defaults(planner: str, candidates: Callable[[Robot, Sequence[Param]
     def robot_candidates(robot: Robot) -> Iterable[Candidate]:
         """``candidates``, with the values the robot.toml sets for this planner in place of theirs (the plan
         uses those; the search chooses the rest), each distinct one once."""
-        fixed = robot_set_defaults(robot, planner)
+        fixed = robot_set_defaults(robot, planner, specs())
         seen: list[Candidate] = []
         for cand in candidates(robot, specs()):
             cand = {k: fixed.get(k, v) for k, v in cand.items()}

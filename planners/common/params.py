@@ -33,7 +33,8 @@ class Param:
     robot.toml set none, the default on a robot moves with them (:func:`resolve`).  ``scale`` is ``"length"``,
     ``"time"``, ``"rate"`` (1/time) or ``"accel"`` (1/time²) for a parameter
     whose default and range follow the robot's size (:func:`params_for`),
-    ``""`` otherwise.
+    ``""`` otherwise.  ``aliases`` are older names of the parameter, accepted wherever a name is
+    (:func:`canonical`) and never written.
     """
 
     name: str
@@ -51,6 +52,7 @@ class Param:
     follows: tuple[str, ...] = ()
     follow_default: Callable[[Robot, Mapping[str, Any]], float] | None = dataclasses.field(
         default=None, compare=False, repr=False)
+    aliases: tuple[str, ...] = ()
 
     @property
     def is_choice(self) -> bool:
@@ -60,6 +62,8 @@ class Param:
     def to_json(self) -> dict[str, Any]:
         """The contract's ``planners --json`` entry."""
         out: dict[str, Any] = {"name": self.name, "label": self.label, "default": self.default}
+        if self.aliases:
+            out["aliases"] = list(self.aliases)
         if self.is_choice:
             out["choices"] = list(self.choices or ())
         else:
@@ -154,19 +158,19 @@ def resolve(specs: Sequence[Param], values: Mapping[str, Any] | None = None, *, 
     """
     specs = params_for(specs, robot)
     by_name = {p.name: p for p in specs}
-    values = dict(values or {})
+    values = canonical(specs, values or {}, planner=planner)
     unknown = sorted(set(values) - set(by_name))
     if unknown:
         where = f" of planner '{planner}'" if planner else ""
         raise ParamError(f"unknown parameter '{unknown[0]}'{where}; known: {', '.join(by_name)}")
-    own = (getattr(robot, "planner_defaults", None) or {}).get(planner, {})
+    own = canonical(specs, (getattr(robot, "planner_defaults", None) or {}).get(planner, {}), planner=planner)
     stray = sorted(set(own) - set(by_name))
     if stray:
         where = getattr(robot, "toml_path", "robot.toml")
         raise ParamError(f"{where}: key 'defaults.{planner}.{stray[0]}': planner '{planner}' has no parameter "
                          f"'{stray[0]}'; remove it, or move it to [defaults] if another planner has it "
                          f"(known: {', '.join(by_name)})")
-    robot_defaults = getattr(robot, "defaults", None) or {}
+    robot_defaults = canonical(specs, getattr(robot, "defaults", None) or {}, planner=planner)
     out: dict[str, float | int | str] = {}
     for p in specs:
         if p.name in values:
@@ -187,10 +191,31 @@ def resolve(specs: Sequence[Param], values: Mapping[str, Any] | None = None, *, 
     return out
 
 
-def robot_set_defaults(robot: Robot | None, planner: str) -> dict[str, float | str]:
-    """The defaults ``robot``'s robot.toml sets for ``planner``: ``[defaults]`` updated by ``[defaults.<planner>]``."""
-    return {**(getattr(robot, "defaults", None) or {}),
-            **(getattr(robot, "planner_defaults", None) or {}).get(planner, {})}
+def canonical(specs: Sequence[Param], values: Mapping[str, Any], *, planner: str = "") -> dict[str, Any]:
+    """``values`` with every parameter named by its current name: an older name (``Param.aliases``, kept so that
+    scripts, presets and robot.toml files written with it still mean what they meant) becomes the parameter's
+    name; both names at once is a :class:`ParamError`.  Names of no parameter pass through."""
+    old = {a: p.name for p in specs for a in p.aliases}
+    out: dict[str, Any] = {}
+    for key, value in values.items():
+        name = old.get(key, key)
+        if name in out or (name != key and name in values):
+            raise ParamError(f"'{key}' and '{name}' name the same parameter{f' of {planner}' if planner else ''} "
+                             f"('{key}' is its older name); give it once, as {name}")
+        out[name] = value
+    return out
+
+
+def param_named(specs: Sequence[Param], key: str) -> Param | None:
+    """The parameter of ``specs`` named ``key`` (its name or an older one, ``Param.aliases``), or None."""
+    return next((p for p in specs if key == p.name or key in p.aliases), None)
+
+
+def robot_set_defaults(robot: Robot | None, planner: str, specs: Sequence[Param] = ()) -> dict[str, float | str]:
+    """The defaults ``robot``'s robot.toml sets for ``planner``: ``[defaults]`` updated by ``[defaults.<planner>]``
+    (older parameter names of ``specs`` read as their current ones, :func:`canonical`)."""
+    return {**canonical(specs, getattr(robot, "defaults", None) or {}),
+            **canonical(specs, (getattr(robot, "planner_defaults", None) or {}).get(planner, {}))}
 
 
 def _robot_default(p: Param, robot: Robot | None, value: Any, planner: str, *, key: str) -> float | int | str:
@@ -292,8 +317,8 @@ SHARED: dict[str, Param] = {p.name: p for p in (
     Param("n_steps", "Steps", 8, 1, 40, 1, "", "number of steps, start and stop included", integer=True),
     Param("step_length", "Step length", 0.04, 0.0, 0.12, 0.002, "m", "forward distance between successive footprints",
           scale="length"),
-    Param("step_period", "Step period", 0.6, 0.2, 4.0, 0.05, "s", "duration of one step (half a walking cycle)",
-          scale="time"),
+    Param("step_period", "Step period", 0.6, 0.2, 4.0, 0.05, "s",
+          "duration of one step, single plus double support (half a walking cycle)", scale="time"),
     Param("sway_width", "Sway width", 0.03, 0.0, 0.12, 0.002, "m",
           "peak-to-peak lateral sway of the centre of gravity (Kurazume Sec. II)", scale="length"),
     Param("com_height", "COG height", 0.17, 0.05, 0.6, 0.001, "m",

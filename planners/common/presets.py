@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from gait_designer.planners import get_planner
-from gait_designer.planners.common.params import resolve
+from gait_designer.planners.common.params import canonical, resolve
 from gait_designer.planners.errors import ParamError, PlannerError, PresetError
 
 PRESET_SCHEMA = "gait-preset/1"
@@ -21,7 +21,8 @@ MAX_PRESET_BYTES = 64 * 1024
 
 @dataclass(frozen=True)
 class Preset:
-    """A parsed ``gait-preset/1`` document; ``extra`` keeps the keys this version does not know."""
+    """A parsed ``gait-preset/1`` document; ``extra`` keeps the keys this version does not know; ``notes`` says
+    what was read differently from how it is written (a parameter under an older name, :func:`canonical`)."""
 
     robot: str
     planner: str
@@ -29,6 +30,7 @@ class Preset:
     name: str = ""
     description: str = ""
     extra: dict[str, Any] = field(default_factory=dict)
+    notes: tuple[str, ...] = ()
 
     def to_json(self) -> dict[str, Any]:
         """The preset as a ``gait-preset/1`` document (``extra`` keys are not written)."""
@@ -76,11 +78,16 @@ def parse_preset(data: bytes | str | dict[str, Any], *, source: str = "preset") 
     try:
         spec = get_planner(data["planner"])
         resolve(spec.params, params, planner=spec.name)
+        current = canonical(spec.params, params, planner=spec.name)
     except (ParamError, PlannerError) as exc:
         raise PresetError(f"{source}: {exc}") from None
+    renamed = [f"{old} (now {new})" for old, new in zip(params, current) if old != new]
+    notes = (f"{source} names {', '.join(renamed)}: read under the current name{'s' if len(renamed) > 1 else ''}, "
+             "with the same meaning",) if renamed else ()
     extra = {k: v for k, v in data.items() if k not in ("schema", "robot", "planner", "params", "name", "description")}
-    return Preset(robot=data["robot"], planner=data["planner"], params=dict(params),
-                  name=str(data.get("name", "")), description=str(data.get("description", "")), extra=extra)
+    return Preset(robot=data["robot"], planner=data["planner"], params=current,
+                  name=str(data.get("name", "")), description=str(data.get("description", "")), extra=extra,
+                  notes=notes)
 
 
 def read_preset(path: str | Path) -> Preset:

@@ -157,7 +157,9 @@ _SEARCHED = ("Table 2's lateral states and the 34 mm row, else the shortest peri
 
 PARAMS: tuple[Param, ...] = (
     shared("n_steps", default=8, min=1),
-    searched(shared("step_period", default=0.6, min=0.3, max=1.5, help="duration T of one step (one single support)"),
+    searched(shared("step_period", default=0.6, min=0.3, max=1.5,
+                    help="duration T of one step, single plus double support: this strategy exchanges the "
+                         "support at once, so one single support"),
              _DEFAULTS, _SEARCHED),
     shared("step_length", default=0.034, max=0.1,
            help="steady step length when final_state is step_length: the final state is solved for it from "

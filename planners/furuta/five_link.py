@@ -77,7 +77,9 @@ lean is σ times the start lean, mirrored.  This is what the text says of σ
     K4 = e^{K3T} + e^{−K3T},  K5 = e^{K3T} − e^{−K3T}.
 
 The kicking force that brings the speed after touch-down θ̇1(0) to θ̇1s is
-``F = K_kick (θ̇1s − θ̇1(0))`` (Eq. 24).
+``F = K_kick (θ̇1s − θ̇1(0))`` (Eq. 24), with the gain from the robot's own
+model (:func:`kick_gain`: K_kick = γ / L, γ the ankle pulse per unit of
+missing speed).
 
 Numerical cross-checks with pinocchio
 -------------------------------------
@@ -320,6 +322,16 @@ def kicked_step(coef: Coefficients, theta5s: float, period: float, theta1s: floa
         raise InfeasiblePlanError("the kick cannot change this step; lengthen kick_time")
     uk = (theta1_end - end0) / (end1 - end0)
     return uk, trajectory(uk)
+
+
+def kick_gain(coef: Coefficients, theta5s: float, period: float, kick_time: float) -> float:
+    """γ [N m s/rad]: the ankle moment pulse over ``kick_time`` (:func:`kicked_step`) per unit of missing initial
+    speed θ̇1s − θ̇1(0).  Eq. 12 is linear, so the pulse that ends a step where the speed θ̇1s would have is
+    u_k = γ (θ̇1s − θ̇1(0)) whatever the angles; γ follows from the robot's own 5-link model and the timing.
+    Eq. 24's gain is then K_kick = γ / L: F = K_kick (θ̇1s − θ̇1(0)) is the force at the hip (lever L, the
+    leg) whose moment about the ankle is the pulse."""
+    return kicked_step(coef, theta5s, period, 0.0, 0.0, 0.0, kick_time)[0] - \
+        kicked_step(coef, theta5s, period, 0.0, 1.0, 0.0, kick_time)[0]
 
 
 def kick_force(k_kick: float, dtheta1s: float, dtheta1_0: float) -> float:

@@ -262,7 +262,7 @@ def lateral_apex(lat: LateralModel, leg: float, T_s: float, T_d: float, omega_v:
     lo = 1e-6 * hi
     if f(lo) * f(hi) > 0:
         raise InfeasiblePlanError("no lateral motion joins single and double supports for these timings; "
-                                  "change double_support_ratio or pendulum_length_ratio")
+                                  "change double_support_ratio or lateral_length_ratio")
     return brentq(f, lo, hi, xtol=1e-12)
 
 

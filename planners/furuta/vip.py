@@ -23,8 +23,11 @@ The required initial speed θ̇1s of each step (Eq. 23) and the kicking force
 ``F = K_kick (θ̇1s − θ̇1(0))`` (Eq. 24) are reported per step in
 ``Motion.info["steps"]`` and as series; θ̇1(0) is the speed the touch-down
 leaves: the angular momentum about the landing ankle is kept through the
-exchange (``H_new = H_old + S M ż_G``, §B4.3 of docs/planner-math.md).  ``K_kick = M L / t_kick``,
-the constant push over ``kick_time`` that changes the hip speed by L Δθ̇.
+exchange (``H_new = H_old + S M ż_G``, §B4.3 of docs/planner-math.md).  Eq. 24's gain
+K_kick comes from the robot's own 5-link model (:func:`planners.furuta.five_link.kick_gain`):
+Eq. 12 is linear, so the ankle push over ``kick_time`` that gives a step its missing speed is
+u_k = γ (θ̇1s − θ̇1(0)), and K_kick = γ / L makes F the force at the hip (lever L)
+whose moment is that push — F L = u_k, step by step (the paper gives no value for K_kick).
 The push is applied as what it is, a moment of the support ankle during the
 first ``kick_time`` of the step (longer when needed to keep its ZMP within
 half the heel distance) (:func:`planners.furuta.five_link.kicked_step`):
@@ -86,7 +89,7 @@ from gait_designer.planners.common.default_search import searched, searched_defa
 from gait_designer.planners.common.gait import Footprint, Motion
 from gait_designer.planners.common.params import Param, shared
 from gait_designer.planners.common.planner import Planner
-from gait_designer.planners.common.polynomials import quintic
+from gait_designer.planners.common.polynomials import hermite_rate_correction, quintic
 from gait_designer.planners.errors import InfeasiblePlanError
 from gait_designer.planners.furuta import five_link as fl
 from gait_designer.planners.furuta import lateral_pendulum as la
@@ -122,7 +125,9 @@ _SEARCHED = "the shortest period (from the size-scaled one up) with the longest 
 PARAMS: tuple[Param, ...] = (
     shared("n_steps", default=8, min=1),
     shared("step_length", default=0.04, max=0.1, help="steady step length: distance between successive footprints"),
-    searched(shared("step_period", default=0.6, min=0.3, max=1.5, help="duration T of one step (one single support)"),
+    searched(shared("step_period", default=0.6, min=0.3, max=1.5,
+                    help="duration T of one step, single plus double support: this strategy exchanges the "
+                         "support at once, so one single support"),
              _DEFAULTS, _SEARCHED),
     Param("sigma", "σ", 1.0, 0.5, 1.5, 0.01, "",
           "Eqs. 21–23: end lean / start lean of each steady step; 1 steady, > 1 speeds up, < 1 slows down"),
@@ -135,8 +140,8 @@ PARAMS: tuple[Param, ...] = (
     searched(Param("lateral_length_ratio", "Lateral length", 1.7, 0.5, 3.0, 0.05, "",
                    "virtual lateral pendulum length / the robot's equivalent length (Eq. 28)"), _DEFAULTS, _SEARCHED),
     Param("kick_time", "Kick time", 0.05, 0.01, 0.5, 0.01, "s",
-          "duration of the push of Eq. 24 (K_kick = M L / kick_time); lengthened when its ZMP would pass half "
-          "the heel", scale="time"),
+          "duration of the push of Eq. 24 (K_kick from the robot's 5-link model); lengthened when its ZMP "
+          "would pass half the heel", scale="time"),
     shared("turn", min=-5.0, max=5.0,
            help="heading change per step [deg]; the pendulum planes turn with the support foot at each exchange"),
     shared("dt"),
@@ -182,18 +187,6 @@ def _com_velocity(p: fl.FiveLink, theta: np.ndarray, theta_dot: np.ndarray) -> n
 def _ankle_momentum(p: fl.FiveLink, theta_dot: np.ndarray) -> float:
     """Linearised angular momentum about the support ankle [kg m²/s] for link rates θ̇ (5,)."""
     return float(fl.W @ fl.mass_matrix(p) @ theta_dot + fl.foot_levers(p) @ (fl.W * theta_dot))
-
-
-def hermite_rate_correction(rate0: float, rate1: float, period: float,
-                            t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """δ(t) with δ(0) = δ(T) = 0, δ̇(0) = ``rate0``, δ̇(T) = ``rate1`` (cubic Hermite), with δ̇, δ̈: the term added
-    to Eq. 10's θ4 = θ1 so that the swing foot leaves and reaches the floor without horizontal speed."""
-    T = float(period)
-    s = np.asarray(t, dtype=float) / T
-    h10, h11 = s * (1 - s) ** 2, s * s * (s - 1)
-    d10, d11 = (1 - s) * (1 - 3 * s), s * (3 * s - 2)
-    dd10, dd11 = (6 * s - 4) / T, (6 * s - 2) / T
-    return (T * (rate0 * h10 + rate1 * h11), rate0 * d10 + rate1 * d11, rate0 * dd10 + rate1 * dd11)
 
 
 @dataclass
@@ -250,7 +243,8 @@ def _design(robot: Robot, params: dict[str, Any]) -> _Design:
                    swing_dwell=float(params["swing_dwell"]), turn=turn, L=L, lean=lean,
                    leans=leans, sigmas=_step_sigma(leans), models=models, coefs=coefs, lat=lat,
                    alpha={s: lat[s].alpha / math.sqrt(ratio) for s in SIDES}, kick_time=kick_time,
-                   k_kick=robot.mass * L / kick_time, g=models["left"].gravity,
+                   k_kick=fl.kick_gain(coefs[first], math.radians(float(params["theta5s"])), T, kick_time) / L,
+                   g=models["left"].gravity,
                    sides=[first if k % 2 == 0 else other(first) for k in range(n)])
 
 
@@ -292,17 +286,17 @@ def _support_leg(d: _Design, k: int, tt: np.ndarray, carry: _Carry,
             tk = min(0.5 * T, 1.25 * tk)
         angles = traj(tt)
     kick = {"th1s": th1s, "th_end": th_end, "w0": w0, "w_natural": float(w_natural), "u_kick": float(u_kick),
-            "tk": tk, "force": fl.kick_force(d.k_kick, w0, 0.0 if k == 0 else w_natural)}
+            "tk": tk, "force": 0.0 if k == 0 else fl.kick_force(fl.kick_gain(c, theta5s, T, tk) / d.L, w0, w_natural)}
     return angles, kick
 
 
 def _swing_leg(d: _Design, sup: str, th1: np.ndarray, dth1: np.ndarray,
                tt: np.ndarray) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray]]:
     """The link angles θ (N, 5) of a step from the support leg's θ1 (Constraints 2–3: θ2 = θ1, θ3 = 0): the swing
-    leg by Eq. 10 (θ4 = θ1, plus :func:`hermite_rate_correction`) and Eq. 11 (θ5 = θ4 − φ), hovering at both ends
-    for ``swing_dwell`` (:func:`planners.furuta.leg_geometry.hovering_swing`); also the rates (δ̇, φ̇) of Eqs.
-    10–11, whose last values give the landing state — the same with the hover (the ankle lands at the same
-    place with the same speed relative to the hip: none forward, Eq. 11's downward)."""
+    leg by Eq. 10 (θ4 = θ1, plus :func:`planners.common.polynomials.hermite_rate_correction`) and Eq. 11
+    (θ5 = θ4 − φ), hovering at both ends for ``swing_dwell`` (:func:`planners.furuta.leg_geometry.hovering_swing`);
+    also the rates (δ̇, φ̇) of Eqs. 10–11, whose last values give the landing state — the same with the hover (the
+    ankle lands at the same place with the same speed relative to the hip: none forward, Eq. 11's downward)."""
     T = d.T
     phi, dphi, _ = fl.swing_flexion(d.theta5s, T, tt)
     dl, ddl, _ = hermite_rate_correction(-2.0 * float(dth1[0]), -2.0 * float(dth1[-1]), T, tt)
