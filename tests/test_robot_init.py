@@ -349,3 +349,28 @@ def test_a_hold_pose_holds_the_arms_where_robot_toml_says(folders, tmp_path):
     toml.write_text(toml.read_text() + "l_knee = 10.0\n")
     with pytest.raises(Exception, match="hold.l_knee"):
         load_robot(folder)
+
+
+def test_a_link_without_rotational_inertia_plans_but_is_refused_by_the_simulation_by_name(tmp_path):
+    """Some published URDFs leave <inertia> at zero (iCub's reduced model, for most of its right leg): the
+    planners need no rotational inertia of that link, but MuJoCo does, so the simulation refuses the robot
+    with one message naming the link and how to mend it, instead of failing inside the physics engine."""
+    import re
+
+    from gait_designer.planners import plan
+    from gait_designer.robots.errors import RobotError
+    from gait_designer.robots.simulation import mujoco_model
+
+    text = (VARIANTS / "conventional" / "robot.urdf").read_text()
+    i = text.index('<link name="l_shank">')
+    j = text.index("</link>", i)
+    text = text[:i] + re.sub(r'<inertia [^/]*/>', '<inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0" />',
+                             text[i:j]) + text[j:]
+    (tmp_path / "robot.urdf").write_text(text)
+    folder = tmp_path / "bot"
+    assert main(["robot", "init", str(tmp_path / "robot.urdf"), "--out", str(folder)]) == 0
+    robot = load_robot(folder)
+    assert plan(robot, "sway", {"n_steps": 2}).metrics["zmp_margin_min_m"] > 0
+    with pytest.raises(RobotError, match="link 'l_shank' has 0.102 kg but no positive rotational inertia"):
+        mujoco_model(robot)
+    assert main(["simulate", "--robot", str(folder), "--planner", "sway", "--set", "n_steps=2"]) == 2

@@ -205,7 +205,27 @@ def _cached(folder: str, stamp: tuple, timestep: float, friction: float, robot: 
     return hit
 
 
+def check_inertias(robot: Robot) -> None:
+    """Raise :class:`RobotError` naming the URDF link when a body with mass has a rotational inertia MuJoCo refuses
+    (not positive definite: a URDF ``<inertia>`` left at zero, as some published models do for some links).  The
+    planners do not need it; a simulation does, and no value is made up for it."""
+    from gait_designer.robots.errors import RobotError
+
+    model = robot.model
+    for j in range(1, model.njoints):
+        inertia = model.inertias[j]
+        eig = np.linalg.eigvalsh(np.asarray(inertia.inertia, dtype=float))
+        if inertia.mass > 0.0 and eig[0] <= 1e-12 * max(1.0, float(inertia.mass)):
+            link = next((f.name for f in model.frames if f.parentJoint == j and f.type == pin.FrameType.BODY),
+                        model.names[j])
+            raise RobotError(f"link '{link}' has {inertia.mass:.3g} kg but no positive rotational inertia "
+                             f"(eigenvalues {', '.join(f'{e:.2g}' for e in eig)} kg m²), which a physics simulation "
+                             "needs; give its <inertial> an <inertia> (e.g. that of its shape: a box of mass m and "
+                             "sides a, b, c has ixx = m (b² + c²)/12 …) and simulate again", path=robot.urdf_path)
+
+
 def _compile(robot: Robot, *, timestep: float, friction: float) -> SimModel:
+    check_inertias(robot)
     sp = servo_params(robot)
     xml = build_xml(robot, timestep=timestep, friction=friction, servos=sp)
     m = mujoco.MjModel.from_xml_string(xml)
