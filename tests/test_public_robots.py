@@ -191,3 +191,28 @@ def test_a_hip_whose_axes_do_not_meet_reaches_every_pose_of_its_twin(tmp_path):
     talos = tmp_path / "talos"
     assert main(["robot", "init", str(public_biped("talos")), "--out", str(talos)]) == 0
     assert twin(load_robot(talos)).sink == 0.0
+
+
+@pytest.mark.parametrize("name", ["romeo", "icub"])
+def test_a_toe_phase_turns_the_foot_about_the_robots_own_toe_edge(plans, name):
+    """Romeo's and iCub's sole centres lie 23 and 46 mm ahead of the ankle: strategy IV plans them on a twin whose
+    soles reach exactly to their toe edges (planners.furuta.twin.toe_twin), so while a heel is up the toe edge
+    stays on the floor (it went 1.2 mm into it on a twin whose soles were centred on the ankle and shorter) and
+    the ZMP lies on that edge."""
+    from gait_designer.robots.kinematics import frame_poses
+
+    robot, p = plans(name, "multiphase")
+    L, W = robot.sole_length, robot.sole_width
+    front = np.array([[L / 2, sy * W / 2, 0.0] for sy in (-1, 1)])
+    heel = np.array([[-L / 2, sy * W / 2, 0.0] for sy in (-1, 1)])
+    lifted = 0
+    for side in ("left", "right"):
+        R, P = frame_poses(robot, [robot.legs[side].frame_id], p.base, p.q)
+        R, P = R[:, 0], P[:, 0]
+        toe_z = (np.einsum("nij,kj->nki", R, front) + P[:, None, :])[:, :, 2]
+        heel_z = (np.einsum("nij,kj->nki", R, heel) + P[:, None, :])[:, :, 2].min(axis=1)
+        on_toe = (p.series["toe_phase"] > 0) & (p.support == side) & (heel_z > 1e-4)
+        lifted += int(on_toe.sum())
+        assert np.abs(toe_z[on_toe]).max() < 1e-6
+        assert p.series["zmp_margin_m"][on_toe].max() < 0.002      # the ZMP at the toe edge
+    assert lifted > 10

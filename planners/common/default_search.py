@@ -12,10 +12,11 @@ robot is the first candidate whose plan, with every other parameter at its
 default, is *clean*: in every frame its multi-body ZMP is
 
     DEFAULT_MARGIN inside the support polygon, or as far inside as the
-    planner's own reference ZMP less REFERENCE_SLACK, when the planner puts
-    its reference nearer the edge by design (strategy IV's toe phase turns
-    the foot about its toe edge, with the ZMP on that edge), never outside;
-    a reference outside the polygon is no design, and asks the full margin.
+    planner's own reference ZMP less REFERENCE_SLACK where the planner marks
+    its design ZMP at the edge (series ``EDGE_SERIES``: strategy IV's toe
+    phase turns the foot about its toe edge, with the ZMP on that edge),
+    never outside; a reference outside the polygon is no design, and asks the
+    full margin.
 
 When none is clean the candidate with the largest margin is taken (the
 first when none plans).  The search runs once per robot model and planner
@@ -47,6 +48,7 @@ if TYPE_CHECKING:
 
 DEFAULT_MARGIN = 0.003    # [m] a default plan's multi-body ZMP stays this far inside the support polygon
 REFERENCE_SLACK = 0.001   # [m] ... or this near the planner's reference ZMP where that lies nearer the edge
+EDGE_SERIES = "zmp_on_edge_by_design"   # a motion's series: 1 where its design puts the ZMP at the sole's edge
 
 Candidate = dict[str, Any]
 Run = Callable[[Any, dict[str, Any], PlanContext], Motion]
@@ -54,7 +56,8 @@ Run = Callable[[Any, dict[str, Any], PlanContext], Motion]
 
 def clean_margin(robot: Robot, plan: GaitPlan) -> float:
     """How far [m] ``plan`` is from clean (module docstring): ≥ 0 when clean, negative by the shortfall."""
-    return _clean(robot, np.asarray(plan.series["zmp_margin_m"], dtype=float), plan.zmp_ref, plan.feet, plan.support)
+    return _clean(robot, np.asarray(plan.series["zmp_margin_m"], dtype=float), plan.zmp_ref, plan.feet, plan.support,
+                  plan.series.get(EDGE_SERIES))
 
 
 def motion_clean_margin(robot: Robot, motion: Motion) -> float:
@@ -65,12 +68,17 @@ def motion_clean_margin(robot: Robot, motion: Motion) -> float:
 
     zmp = multibody_zmp(robot, np.asarray(motion.base, float), np.asarray(motion.q, float), motion.dt)
     margin = support_margin(zmp, motion.feet, motion.support, robot.sole_length, robot.sole_width)
-    return _clean(robot, margin, motion.zmp_ref, motion.feet, motion.support)
+    return _clean(robot, margin, motion.zmp_ref, motion.feet, motion.support, motion.series.get(EDGE_SERIES))
 
 
-def _clean(robot: Robot, margin: np.ndarray, zmp_ref: np.ndarray, feet: Any, support: Any) -> float:
+def _clean(robot: Robot, margin: np.ndarray, zmp_ref: np.ndarray, feet: Any, support: Any,
+           on_edge: np.ndarray | None) -> float:
+    """The smallest ``margin − need``: the full margin, or where the planner marks its design ZMP at the edge
+    (series ``EDGE_SERIES``) and its reference is inside, that reference's margin less the slack."""
     reference = support_margin(np.asarray(zmp_ref, float), feet, support, robot.sole_length, robot.sole_width)
-    need = np.where(reference < 0.0, DEFAULT_MARGIN, np.clip(reference - REFERENCE_SLACK, 0.0, DEFAULT_MARGIN))
+    edge = np.zeros(len(margin), dtype=bool) if on_edge is None else np.asarray(on_edge, float) > 0.5
+    need = np.where(edge & (reference >= 0.0), np.clip(reference - REFERENCE_SLACK, 0.0, DEFAULT_MARGIN),
+                    DEFAULT_MARGIN)
     return float(np.min(margin - need))
 
 
@@ -81,7 +89,7 @@ def first_clean(robot: Robot, candidates: Iterable[Candidate], *, planner: str, 
     ``specs`` and ``run`` are the planner's parameters and run function; each
     candidate sets some of the parameters, the rest take their defaults.
     """
-    from gait_designer.planners.common.evaluate import evaluate
+    from gait_designer.planners.common.evaluate import check_motion, evaluate
 
     best: tuple[float, Candidate] | None = None
     first = None
@@ -90,12 +98,15 @@ def first_clean(robot: Robot, candidates: Iterable[Candidate], *, planner: str, 
         try:
             params = resolve(specs, cand, robot=robot, planner=planner)
             motion = run(robot, params, PlanContext())
+            check_motion(robot, motion)
             score = motion_clean_margin(robot, motion)
+            if score >= 0.0:          # evaluated in full once, for the first plan of the defaults
+                _LAST[planner] = (robot.model, params, evaluate(robot, motion, planner=planner, params=params))
+                return cand
         except PlannerError:
             continue
-        if score >= 0.0:          # evaluated in full once, for the first plan of the defaults
-            _LAST[planner] = (robot.model, params, evaluate(robot, motion, planner=planner, params=params))
-            return cand
+        if not np.isfinite(score):
+            continue
         if best is None or score > best[0]:
             best = (score, cand)
     if first is None:

@@ -89,7 +89,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from gait_designer.planners.common.context import PlanContext
-from gait_designer.planners.common.default_search import searched, searched_defaults
+from gait_designer.planners.common.default_search import EDGE_SERIES, searched, searched_defaults
 from gait_designer.planners.common.gait import Footprint, Motion
 from gait_designer.planners.common.params import Param, shared
 from gait_designer.planners.common.planner import Planner
@@ -155,6 +155,7 @@ PARAMS: tuple[Param, ...] = (
 
 ZMP_TOLERANCE = 2e-4      # [m] passes end when the toe phases' multi-body ZMP is this close to the design
 MAX_PASSES = 5
+TOE_LEAD = 0.2            # [s] of sole phase before a toe phase in which the ZMP travels to the toe edge
 DS_TOLERANCE = 1e-5       # [rad, rad/s] the double support's lateral exit state (the next step joins it anyway)
 
 
@@ -406,6 +407,7 @@ def _finish(d: WalkDesign, walk: _WalkPass, history: list[float], converged: boo
         off = np.einsum("ni,ni->n", zsm[m] - motion.zmp_ref[m], lft)
         motion.zmp_ref[m] += off[:, None] * lft
     toe_mask = motion.series["toe_phase"] > 0.5
+    motion.series[EDGE_SERIES] = edge_by_design(toe_mask, dt).astype(float)
     point_mass_momentum(robot, motion, com, d.toe, toe_mask)
     measure_momentum(robot, motion, walk.transitions, b)
     motion.history = history
@@ -414,9 +416,19 @@ def _finish(d: WalkDesign, walk: _WalkPass, history: list[float], converged: boo
     return motion
 
 
+def edge_by_design(toe: np.ndarray, dt: float) -> np.ndarray:
+    """Where the design puts the ZMP at the sole's edge: the toe phases (on the toe edge) and the ``TOE_LEAD``
+    seconds of sole phase before each, in which it travels there (``SOLE_END_INSET`` behind the edge)."""
+    lead = int(round(TOE_LEAD / dt))
+    out = toe.copy()
+    for start in np.flatnonzero(toe[1:] & ~toe[:-1]) + 1:
+        out[max(0, start - lead):start] = True
+    return out
+
+
 PLANNER = Planner(
     name="multiphase",
     summary="Furuta strategy IV: accelerating, sole, toe and shock-absorbing phases, angular-momentum bounds",
     params=PARAMS,
-    run=on_twin(run),
+    run=on_twin(run, toe=True),
 )

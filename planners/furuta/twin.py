@@ -189,11 +189,12 @@ class Twin:
 
     The sink is for hips whose axes do not meet in one point (Unitree G1: pitch, roll and yaw 30 and 120 mm
     apart along a tilted thigh): such a leg reaches less far when rolled or pitched than the twin's, whose hip
-    axes meet — up to 7 mm of G1's 0.63 m at 10° of roll with the knee stretched (Eq. 10).  Lowering the whole
+    axes meet — 6.6 mm of G1's 0.63 m at 10° of roll with the knee stretched (Eq. 10).  Lowering the whole
     walk by a constant leaves the knee a few degrees of bend there and puts every sole where the twin has it,
-    with no vertical acceleration: the ZMP moves by nothing but the 1 % the sink takes from the pendulum's
-    height.  It is read on the twin's stretched legs (:func:`_reach_sink`) and topped up for a walk that goes
-    beyond those poses; a robot whose legs are the twin's has none.
+    with no vertical acceleration: the ZMP moves by nothing but the 1.4 % the sink takes from the pendulum's
+    height.  It is read once on the twin's stretched legs (:func:`_reach_sink`: 9.2 mm on G1, for up to 12° of
+    roll and 20° of pitch); a walk beyond those poses shows what its legs miss as sole error (the plan warns);
+    a robot whose legs are the twin's has none.
     """
 
     robot: Robot
@@ -210,6 +211,20 @@ def twin(robot: Robot) -> Twin:
     fit inside the robot's soles, so a walk that keeps the twin's ZMP inside
     them keeps the robot's inside its own.
     """
+    return _make_twin(robot, toe=False)
+
+
+@per_robot_model(maxsize=TWIN_CACHE)
+def toe_twin(robot: Robot) -> Twin:
+    """The twin of ``robot`` for a walk that turns its feet about their toe edges (strategy IV's toe phase): its
+    soles, centred under the ankles, reach forward exactly to the robot's toe edges (so the foot turns about the
+    robot's own toe, the ZMP on it), and behind the ankle as far; on a sole centred ahead of the ankle (Romeo,
+    Unitree G1: 23 mm) that is longer than the robot's sole at the heel, which the evaluation's ZMP on the
+    robot's own soles judges."""
+    return _make_twin(robot, toe=True)
+
+
+def _make_twin(robot: Robot, *, toe: bool) -> Twin:
     from gait_designer.robots.stand import stand_com_height
 
     model, legs, offset, soles = _build(robot)
@@ -219,14 +234,17 @@ def twin(robot: Robot) -> Twin:
         raise InfeasiblePlanError(f"robot '{robot.name}': its sole centre lies {dx * 1000:.0f} mm ahead or behind and "
                                   f"{dy * 1000:.0f} mm beside the ankle, off the sole; check the robot.toml's "
                                   "sole_frame / sole_xyz")
+    reach = min(float(s.p[0]) for s in soles.values()) + 0.5 * robot.sole_length   # ankle to the toe edge
+    length = 2.0 * reach if toe else robot.sole_length - 2 * dx
     robot_twin = dataclasses.replace(robot, model=model, joint_names=tuple(model.names[2:]), legs=legs,
                                      stand_com_height=stand_com_height(robot), servos={}, servo_stiffness={},
-                                     locked_joints=(), hold={}, sole_length=robot.sole_length - 2 * dx,
+                                     locked_joints=(), hold={}, sole_length=length,
                                      sole_width=robot.sole_width - 2 * dy)
     out = Twin(robot=robot_twin, root_offset=offset, soles=soles, sink=_reach_sink(robot, robot_twin, offset, soles))
-    if len(_SOURCES) > TWIN_CACHE:     # emptied with the twins, so every cached twin finds its robot
+    if len(_SOURCES) > 2 * TWIN_CACHE:     # emptied with the twins, so every cached twin finds its robot
         _SOURCES.clear()
         twin.cache_clear()  # type: ignore[attr-defined]
+        toe_twin.cache_clear()  # type: ignore[attr-defined]
     _SOURCES[id(model)] = (model, robot, out)
     return out
 
@@ -237,12 +255,8 @@ def _on_robot(base: np.ndarray, q: np.ndarray, robot: Robot, t: Twin) -> tuple[n
     out[:, :3] += np.einsum("nij,j->ni", quat_to_matrix(base[:, 3:7]), t.root_offset)
     Rs, ps = frame_poses(t.robot, [t.robot.legs[s].frame_id for s in SIDES], base, q)
     soles = {side: (Rs[:, k] @ t.soles[side].R, ps[:, k] + Rs[:, k] @ t.soles[side].p) for k, side in enumerate(SIDES)}
-    q_robot, short = _solve_legs(robot, out, soles, t.sink)
-    sink = t.sink
-    if short >= SINK_FLOOR:           # a pose beyond the ones the twin's sink was read on
-        sink += _sunk(short)
-        q_robot, _ = _solve_legs(robot, out, soles, sink)
-    out[:, 2] -= sink
+    q_robot, _ = _solve_legs(robot, out, soles, t.sink)     # a pose beyond the sink's reach shows as sole error
+    out[:, 2] -= t.sink
     return out, q_robot, soles
 
 
@@ -317,12 +331,14 @@ def robot_zmp(model_robot: Robot, base: np.ndarray, q: np.ndarray, dt: float) ->
 _SOURCES: dict[int, tuple[pin.Model, Robot, Twin]] = {}   # twin model id → (twin model, robot, twin)
 
 
-def on_twin(run: Callable[[Robot, dict[str, Any], Any], Motion]) -> Callable[[Robot, dict[str, Any], Any], Motion]:
-    """A Furuta planner's ``run`` that plans a robot outside the conventions on its twin and retargets."""
+def on_twin(run: Callable[[Robot, dict[str, Any], Any], Motion], *,
+            toe: bool = False) -> Callable[[Robot, dict[str, Any], Any], Motion]:
+    """A Furuta planner's ``run`` that plans a robot outside the conventions on its twin and retargets;
+    ``toe``: on the :func:`toe_twin` (a walk whose feet turn about their toe edges)."""
     @functools.wraps(run)
     def wrapped(robot: Robot, params: dict[str, Any], ctx: Any) -> Motion:
         if not needs_twin(robot):
             return run(robot, params, ctx)
-        t = twin(robot)
+        t = toe_twin(robot) if toe else twin(robot)
         return retarget(run(t.robot, params, ctx), robot, t)
     return wrapped
