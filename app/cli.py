@@ -208,8 +208,20 @@ def _request(args: argparse.Namespace) -> tuple[Robot, str, dict[str, Any]]:
         raise UsageError("--robot is required (a shipped robot's name or a robot folder); see 'gait-designer robots'")
     if planner is None:
         raise UsageError("--planner is required; see 'gait-designer planners'")
-    values.update(parse_assignments(args.sets))
+    values.update(_current_names(planner, parse_assignments(args.sets)))
     return load_robot(robot_name), planner, values
+
+
+def _current_names(planner: str, values: dict[str, Any]) -> dict[str, Any]:
+    """``--set`` values under the parameters' current names (an older name means the same parameter, so a later
+    ``--set`` of it overrides the preset's value); an unknown planner is left to the planning to report."""
+    from gait_designer.planners import get_planner
+    from gait_designer.planners.common.params import canonical
+
+    try:
+        return canonical(get_planner(planner).params, values, planner=planner)
+    except PlannerError:
+        return values
 
 
 def _make_plan(args: argparse.Namespace) -> tuple[Robot, GaitPlan]:
@@ -280,8 +292,9 @@ def summary_text(result: GaitPlan) -> str:
     ]
     paper = paper_energy_cycle(result.robot, result.planner)
     if paper is not None:
-        lines.append(f"  Kurazume Table I gives {paper:.1f} J per cycle for this walk on HOAP-1's own motors; ours "
-                     "comes from an estimated actuator model (the robot.toml's servo_model)")
+        lines.append(f"  Kurazume Table I gives {paper:.1f} J per cycle for this pattern at the paper's settings (4 s "
+                     "cycle, 100 iterations), on HOAP-1's own motors; ours comes from an estimated actuator model "
+                     "(the robot.toml's servo_model)")
     if m.get("iterations_run") is not None:
         lines.append(f"  iterations {m['iterations_run']}, converged {m.get('converged')}")
     if result.warnings:

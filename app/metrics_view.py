@@ -57,9 +57,10 @@ def metrics_markdown(plan: GaitPlan, robot: Robot | None = None) -> str:
             unit_txt = f" {unit}" if unit else ""
             rows.append(f"| {label} | {format_value(m[key], factor, digits)}{unit_txt} |")
     paper = paper_energy_cycle(plan.robot, plan.planner)
-    if paper is not None:
-        rows.insert(3, "| Actuator energy per cycle, Kurazume Table I (the paper, HOAP-1's own motors) | "
-                       f"{paper:.1f} J |")
+    if paper is not None:                # beside ours, at the paper's settings (4 s cycle, 100 iterations)
+        at = next((i + 1 for i, r in enumerate(rows) if r.startswith(f"| {METRICS[0][1]} |")), len(rows))
+        rows.insert(at, "| … Kurazume Table I at the paper's settings (HOAP-1's own motors) | "
+                        f"{paper:.1f} J |")
     head = f"**{plan.planner}** on **{plan.robot}** · {plan.n} frames · {plan.duration:.2f} s"
     if robot is not None:
         limits = [v for v in robot.velocity_limits if math.isfinite(v)]

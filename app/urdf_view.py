@@ -29,7 +29,9 @@ def load_urdf(urdf_path: Path) -> yourdfpy.URDF:
 
 def _upright_collada(urdf: yourdfpy.URDF) -> None:
     """Turn the meshes of ``.dae`` files that declare another up axis (Y_UP) onto z, as the robot model reads them
-    (``robots.geometry.collada_up``; the URDF's mesh scale is uniform in practice, and the turn commutes with it)."""
+    (``robots.geometry.collada_up``).  The turn is applied to each mesh as loaded: the same as the model's for a
+    uniform mesh scale and a file without node transforms of its own (iCub's); otherwise the view may differ
+    from the model (the soles and masses are read from the model)."""
     scene = getattr(urdf, "scene", None)
     for geom in (scene.geometry.values() if scene is not None else ()):
         path = getattr(geom, "metadata", {}).get("file_path")

@@ -93,7 +93,7 @@ PAPER_MAP: dict[str, str] = {
     "Furuta Eq. 15": _F + "five_link.theta1",
     "Furuta Eqs. 18-20": _F + "five_link.k_constants",
     "Furuta Eq. 23": _F + "five_link.required_initial_speed",
-    "Furuta Eq. 24": _F + "five_link.kick_force",
+    "Furuta Eq. 24": _F + "five_link.kick_gain",
     "Furuta Eqs. 25-28": _F + "lateral_pendulum.pendulum_roll",
     "Furuta Eqs. 26-27": _F + "lateral_pendulum.leg_rolls",
     "Furuta Eq. 29": "gait_designer.planners.common.polynomials.cubic",

@@ -32,7 +32,7 @@ def _leg_lines(leg: InferredLeg) -> list[str]:
                 f"sole_rpy = {_list(leg.sole_rpy)}   # [rad] so the sole frame is level, x forward"]
     cx, cy, cz = leg.sole_centre
     out += [f"# sole {1000 * leg.sole_size[0]:.1f} x {1000 * leg.sole_size[1]:.1f} mm, centre at "
-            f"({1000 * cx:.1f}, {1000 * cy:.1f}, {1000 * cz:.1f}) mm from the root link at the zero pose", ""]
+            f"({1000 * cx:.1f}, {1000 * cy:.1f}, {1000 * cz:.1f}) mm from the root frame at the zero pose", ""]
     return out
 
 

@@ -3,8 +3,8 @@
     python scripts/fidelity.py [OUT.md] [--dt 0.01]      (also written by scripts/figures.py as fidelity.md)
 
 Each :class:`Reproduction` names its source (table or figure), the paper's number, how ours is read from our
-plans, and the tolerance within which it holds; ``tests/test_fidelity.py`` holds every row (at a coarser time
-step).  The plans are made once per :class:`Scenarios` — the paper's settings, from the built-in presets or
+plans, and the tolerance within which it holds; ``tests/test_fidelity.py`` holds every row (at the same 10 ms
+time step).  The plans are made once per :class:`Scenarios` — the paper's settings, from the built-in presets or
 the robot's defaults — so the table and the test read the same walks.
 """
 from __future__ import annotations

@@ -20,7 +20,7 @@ def test_each_reproduced_number_holds(measured, k):
                              f"held within {row.within}"
 
 
-def test_the_table_has_every_row_with_the_command_that_made_it(measured, tmp_path):
+def test_the_table_has_every_row_with_the_command_that_made_it(measured):
     text = fidelity.fidelity_markdown(measured, dt=0.01)
     assert fidelity.COMMAND in text
     rows = [line for line in text.splitlines() if line.startswith("| ") and line.endswith(("| ✓ |", "| ✗ |"))]

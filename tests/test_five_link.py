@@ -105,7 +105,12 @@ def test_kicked_step_reaches_its_end_and_moves_the_zmp_back(mk3):
     assert th[-1] == pytest.approx(0.11, abs=1e-10)
     assert dth[1] == pytest.approx(dth[2], abs=1e-5)
     assert uk > 0      # speeding up: the floor pushes behind the ankle
-    assert fl.kick_force(2.0, 1.0, 0.75) == pytest.approx(0.5)
+    # Eq. 24: the push is linear in the missing speed, u_k = γ (θ̇1s − θ̇1(0)), γ the same for any step
+    gamma = fl.kick_gain(coef, t5, T, tk)
+    for th1s, w_nat, th_end in ((-0.11, 0.8, 0.11), (-0.05, 0.3, 0.07), (-0.02, 1.1, 0.0)):
+        w_req = fl.initial_speed(coef, t5, T, th1s, th_end)
+        u, _ = fl.kicked_step(coef, t5, T, th1s, w_nat, th_end, tk)
+        assert u == pytest.approx(gamma * (w_req - w_nat), rel=1e-7, abs=1e-12)
 
 
 def test_cubic_and_quintic_boundaries():

@@ -35,9 +35,10 @@ def test_size_cap():
 
 
 def test_a_parameter_under_its_older_name_is_read_as_the_current_one(tmp_path):
-    """double-support's pendulum_length_ratio is now lateral_length_ratio (one name for the virtual lateral
-    pendulum's length in every planner): a preset, a --set, a sweep axis and a robot.toml default written with
-    the older name mean what they meant, and the preset says so once; both names at once is an error."""
+    """double-support's pendulum_length_ratio is now lateral_height_ratio (the lateral_* name set of the lateral
+    pendulums; vip's lateral_length_ratio has another reference length, so another name): a preset, a --set, a
+    sweep axis and a robot.toml default written with the older name mean what they meant, and the preset says
+    so once; both names at once is an error."""
     import json
 
     import numpy as np
@@ -49,19 +50,19 @@ def test_a_parameter_under_its_older_name_is_read_as_the_current_one(tmp_path):
     doc = {"schema": "gait-preset/1", "robot": "mk3", "planner": "double-support",
            "params": {"pendulum_length_ratio": 1.3, "n_steps": 4}}
     preset = parse_preset(json.dumps(doc), source="old.json")
-    assert preset.params == {"lateral_length_ratio": 1.3, "n_steps": 4}
-    assert len(preset.notes) == 1 and "pendulum_length_ratio (now lateral_length_ratio)" in preset.notes[0]
+    assert preset.params == {"lateral_height_ratio": 1.3, "n_steps": 4}
+    assert len(preset.notes) == 1 and "pendulum_length_ratio (now lateral_height_ratio)" in preset.notes[0]
     assert parse_preset(json.dumps({**doc, "params": {"n_steps": 4}}), source="new.json").notes == ()
     a = plan("mk3", "double-support", {"pendulum_length_ratio": 1.3, "n_steps": 4})
     b = plan("mk3", "double-support", preset.params)
-    assert np.array_equal(a.com, b.com) and a.params["lateral_length_ratio"] == 1.3
+    assert np.array_equal(a.com, b.com) and a.params["lateral_height_ratio"] == 1.3
     with pytest.raises(ParamError, match="name the same parameter"):
-        plan("mk3", "double-support", {"pendulum_length_ratio": 1.3, "lateral_length_ratio": 1.0})
+        plan("mk3", "double-support", {"pendulum_length_ratio": 1.3, "lateral_height_ratio": 1.0})
     spec = get_planner("double-support")
     axis = parse_axis("pendulum_length_ratio=1.0,1.2", {p.name: p for p in spec.params}, planner=spec.name,
                       intervals=False)
-    assert axis.param.name == "lateral_length_ratio"
-    entry = next(p for p in spec.to_json()["params"] if p["name"] == "lateral_length_ratio")
+    assert axis.param.name == "lateral_height_ratio"
+    entry = next(p for p in spec.to_json()["params"] if p["name"] == "lateral_height_ratio")
     assert entry["aliases"] == ["pendulum_length_ratio"]
     import shutil
     from pathlib import Path
@@ -72,4 +73,4 @@ def test_a_parameter_under_its_older_name_is_read_as_the_current_one(tmp_path):
     shutil.copytree(Path(__file__).resolve().parent.parent / "robots" / "mk3", folder)
     with (folder / "robot.toml").open("a") as f:
         f.write('\n[defaults.double-support]\npendulum_length_ratio = 1.3\n')
-    assert plan(load_robot(folder), "double-support", {"n_steps": 4}).params["lateral_length_ratio"] == 1.3
+    assert plan(load_robot(folder), "double-support", {"n_steps": 4}).params["lateral_height_ratio"] == 1.3

@@ -26,7 +26,7 @@ from gait_designer.robots.stand import stand_com_height
 
 ROOT = Path(__file__).resolve().parent.parent
 VARIANTS = ROOT / "tests" / "data" / "variants"
-SAME_AS_TWIN = ("renamed_negated", "torso_root", "fixed_in_legs", "package_meshes", "backward_root")
+SAME_AS_TWIN = ("renamed_negated", "torso_root", "fixed_in_legs", "package_meshes", "backward_root", "sideways_root")
 IK_PLANNERS = ("sway", "straight", "preview")
 FURUTA = ("vip", "final-states", "double-support", "multiphase")
 #: [m] agreement of a variant's walk with its twin's: the multiphase planner's double support stops its
@@ -73,6 +73,8 @@ def test_a_root_link_facing_backwards_is_turned_by_root_rpy(folders):
     doc = tomllib.loads((folders["backward_root"] / "robot.toml").read_text())
     assert abs(abs(doc["root"]["rpy"][2]) - math.pi) < 1e-12 and doc["root"]["rpy"][:2] == [0.0, 0.0]
     assert "root" not in tomllib.loads((folders["conventional"] / "robot.toml").read_text())
+    sideways = tomllib.loads((folders["sideways_root"] / "robot.toml").read_text())   # a quarter turn: x to the left
+    assert sideways["root"]["rpy"] == pytest.approx([0.0, 0.0, math.pi / 2], abs=1e-12)
     robot = load_robot(folders["backward_root"])
     assert robot.legs["left"].joints[0] == "l_hip_yaw" and robot.zero_pose_soles["left"][1] > 0
     assert np.allclose(robot.root_rotation, np.diag([-1.0, -1.0, 1.0]), atol=1e-12)

@@ -133,14 +133,15 @@ def test_table1_joules_are_shown_beside_the_papers_with_the_actuator_model_named
     _, sway, straight, _ = paper
     robot = load_robot("hoap1")
     panel = metrics_markdown(straight, robot)
-    assert "Kurazume Table I (the paper, HOAP-1's own motors) | 6.5 J |" in panel
+    assert "Kurazume Table I at the paper's settings (HOAP-1's own motors) | 6.5 J |" in panel
     assert "estimated actuator model (Dynamixel XM430-W210 class" in panel and "not published" in panel
     assert "| 13.3 |" not in panel
     assert "| … the paper's (Kurazume Table I, HOAP-1) [J] | 6.5 | 13.3 | × 0.49 |" in compare_markdown(straight, sway)
     assert "Kurazume Table I gives 13.3 J per cycle" in summary_text(sway)
     other = plan("mk3", "sway", {"n_steps": 2, "iterations": 0})
-    assert "Table I (the paper" not in metrics_markdown(other, load_robot("mk3"))
-    assert "the paper's" not in compare_markdown(other, sway) or "| — | 13.3 | — |" in compare_markdown(other, sway)
+    assert "Table I at the paper's" not in metrics_markdown(other, load_robot("mk3"))
+    assert "| … the paper's (Kurazume Table I, HOAP-1) [J] | — | 13.3 | — |" in compare_markdown(other, sway)
+    assert "the paper's" not in compare_markdown(other, other)
 
 
 def test_kurazume_presets_start_both_patterns_from_the_conventional_low_waist():

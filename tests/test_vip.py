@@ -87,10 +87,11 @@ def test_required_speed_and_kick_reported(walk):
         assert st["kick_force_N"] * L == pytest.approx(st["kick_moment_Nm"], rel=1e-9, abs=1e-12)
     assert walk.info["steps"][0]["kick_force_N"] == 0.0
     later = walk.info["steps"][1:]
-    for st in later:
-        if st["kick_time_s"] == walk.params["kick_time"]:
-            assert st["kick_force_N"] == pytest.approx(
-                walk.info["k_kick_N_s_per_rad"] * (st["dtheta1s_rad_s"] - st["dtheta1_0_rad_s"]), rel=1e-9)
+    nominal = [st for st in later if st["kick_time_s"] == walk.params["kick_time"]]
+    assert len(nominal) >= 3                 # most pushes keep the nominal kick time
+    for st in nominal:
+        assert st["kick_force_N"] == pytest.approx(
+            walk.info["k_kick_N_s_per_rad"] * (st["dtheta1s_rad_s"] - st["dtheta1_0_rad_s"]), rel=1e-7)
     assert walk.series["kick_force_N"].shape == (walk.n,)
     assert np.count_nonzero(walk.series["kick_force_N"]) == len(later)
 
@@ -152,13 +153,15 @@ def test_swing_dwell_hovers_at_both_ends_and_keeps_the_lift_and_the_footsteps(mk
 def test_the_first_lift_off_keeps_the_zmp_on_the_lateral_model(name):
     """The first step leaves rest with the leg leaning: Eq. 26's pelvis coupling fades in as |sin|³ there (no
     pelvis roll acceleration at lift-off), so the multi-body ZMP as the foot lifts is the lateral model's (it was
-    3–8 mm off with sin², the trunk jerked sideways)."""
+    3–8 mm off with sin², the trunk jerked sideways); later in that step it strays further from the model (the
+    trade is stated in lateral_pendulum.pelvis_fade), but not beyond the soles."""
     from gait_designer.robots import load_robot
 
     p = plan(load_robot(name), "vip")
     i = int(round(p.params["step_period"] / p.dt)) + 1          # the first frame of the first single support
     assert p.support[i] == "left"
     assert abs(p.zmp[i, 1] - p.zmp_ref[i, 1]) < 2e-3
+    assert p.metrics["zmp_margin_min_m"] > 0.005
 
 
 def test_the_robot_stands_on_its_sole_before_the_first_lift_off():

@@ -184,7 +184,7 @@ def sole_warnings(t: np.ndarray, feet: dict[str, np.ndarray], soles: dict[str, n
     return out, worst
 
 
-def _check_motion(robot: Robot, motion: Motion) -> None:
+def check_motion(robot: Robot, motion: Motion) -> None:
     """Raise :class:`PlannerError` for a motion whose arrays have the wrong shapes or non-finite values."""
     n = motion.n
     shapes = {"base": (n, 7), "q": (n, robot.dof), "zmp_ref": (n, 2)}
@@ -233,7 +233,7 @@ def evaluate(robot: Robot, motion: Motion, *, planner: str, params: dict[str, An
     positions and the torques come from one pass of kinematics; see the
     module docstring for the metrics and the warnings.
     """
-    _check_motion(robot, motion)
+    check_motion(robot, motion)
     dt, t = motion.dt, motion.t
     base, q = np.asarray(motion.base, float), np.asarray(motion.q, float)
     feet = {s: np.asarray(motion.feet[s], float) for s in SIDES}

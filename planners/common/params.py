@@ -163,22 +163,27 @@ def resolve(specs: Sequence[Param], values: Mapping[str, Any] | None = None, *, 
     if unknown:
         where = f" of planner '{planner}'" if planner else ""
         raise ParamError(f"unknown parameter '{unknown[0]}'{where}; known: {', '.join(by_name)}")
-    own = canonical(specs, (getattr(robot, "planner_defaults", None) or {}).get(planner, {}), planner=planner)
+    origin: dict[str, str] = {}
+    own = canonical(specs, (getattr(robot, "planner_defaults", None) or {}).get(planner, {}), planner=planner,
+                    origin=origin)
     stray = sorted(set(own) - set(by_name))
     if stray:
         where = getattr(robot, "toml_path", "robot.toml")
         raise ParamError(f"{where}: key 'defaults.{planner}.{stray[0]}': planner '{planner}' has no parameter "
                          f"'{stray[0]}'; remove it, or move it to [defaults] if another planner has it "
                          f"(known: {', '.join(by_name)})")
-    robot_defaults = canonical(specs, getattr(robot, "defaults", None) or {}, planner=planner)
+    shared_origin: dict[str, str] = {}
+    robot_defaults = canonical(specs, getattr(robot, "defaults", None) or {}, planner=planner, origin=shared_origin)
     out: dict[str, float | int | str] = {}
     for p in specs:
         if p.name in values:
             out[p.name] = p.coerce(values[p.name], planner=planner)
         elif p.name in own:
-            out[p.name] = _robot_default(p, robot, own[p.name], planner, key=f"defaults.{planner}.{p.name}")
+            out[p.name] = _robot_default(p, robot, own[p.name], planner,
+                                         key=f"defaults.{planner}.{origin.get(p.name, p.name)}")
         elif p.name in robot_defaults:
-            out[p.name] = _robot_default(p, robot, robot_defaults[p.name], planner, key=f"defaults.{p.name}")
+            out[p.name] = _robot_default(p, robot, robot_defaults[p.name], planner,
+                                         key=f"defaults.{shared_origin.get(p.name, p.name)}")
         else:
             out[p.name] = p.default_for(robot, provisional=provisional)
     for p in specs:            # defaults that follow other parameters, from their resolved values
@@ -191,10 +196,12 @@ def resolve(specs: Sequence[Param], values: Mapping[str, Any] | None = None, *, 
     return out
 
 
-def canonical(specs: Sequence[Param], values: Mapping[str, Any], *, planner: str = "") -> dict[str, Any]:
+def canonical(specs: Sequence[Param], values: Mapping[str, Any], *, planner: str = "",
+              origin: dict[str, str] | None = None) -> dict[str, Any]:
     """``values`` with every parameter named by its current name: an older name (``Param.aliases``, kept so that
     scripts, presets and robot.toml files written with it still mean what they meant) becomes the parameter's
-    name; both names at once is a :class:`ParamError`.  Names of no parameter pass through."""
+    name; both names at once is a :class:`ParamError`.  Names of no parameter pass through.  ``origin``, when
+    given, receives current name → the name the values used, for messages that quote a file."""
     old = {a: p.name for p in specs for a in p.aliases}
     out: dict[str, Any] = {}
     for key, value in values.items():
@@ -203,6 +210,8 @@ def canonical(specs: Sequence[Param], values: Mapping[str, Any], *, planner: str
             raise ParamError(f"'{key}' and '{name}' name the same parameter{f' of {planner}' if planner else ''} "
                              f"('{key}' is its older name); give it once, as {name}")
         out[name] = value
+        if origin is not None:
+            origin[name] = key
     return out
 
 

@@ -94,9 +94,5 @@ def hermite_rate_correction(rate0: float, rate1: float, period: float,
                             t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """δ(t) with δ(0) = δ(T) = 0, δ̇(0) = ``rate0``, δ̇(T) = ``rate1`` (cubic Hermite), with δ̇, δ̈: the term added
     to Eq. 10's θ4 = θ1 so that the swing foot leaves and reaches the floor without horizontal speed."""
-    T = float(period)
-    s = np.asarray(t, dtype=float) / T
-    h10, h11 = s * (1 - s) ** 2, s * s * (s - 1)
-    d10, d11 = (1 - s) * (1 - 3 * s), s * (3 * s - 2)
-    dd10, dd11 = (6 * s - 4) / T, (6 * s - 2) / T
-    return (T * (rate0 * h10 + rate1 * h11), rate0 * d10 + rate1 * d11, rate0 * dd10 + rate1 * dd11)
+    th, w, a = cubic(0.0, rate0, 0.0, rate1, period, t)
+    return th.ravel(), w.ravel(), a.ravel()

@@ -38,7 +38,7 @@ the state the double support produced — since every double support
 mirrors the state it receives, the steps repeat.  The first step leaves the
 mid-step lean of the weight shift by a quintic ending on Eq. 25's orbit
 (apex chosen so that the double support's pendulum has the length
-``lateral_length_ratio`` × the centre-of-mass height; its older name
+``lateral_height_ratio`` × the centre-of-mass height; its older name
 ``pendulum_length_ratio`` is still read), the last one returns
 to it.  The swing sole
 travels flat from its footprint to the next one with zero speed at lift-off
@@ -133,9 +133,10 @@ PARAMS: tuple[Param, ...] = (
              _DEFAULTS, _SEARCHED),
     Param("knee_bend", "Knee bend", 20.0, 5.0, 45.0, 1.0, "deg",
           "support-knee flexion at touch-down and lift-off (shock absorption, Sec. 3.6)"),
-    Param("lateral_length_ratio", "Lateral length", 1.0, 0.3, 5.0, 0.05, "",
+    Param("lateral_height_ratio", "Lateral length / COG height", 1.0, 0.3, 5.0, 0.05, "",
           "design length of the virtual lateral pendulum the double supports are planned for / the centre-of-mass "
-          "height (formerly pendulum_length_ratio)", aliases=("pendulum_length_ratio",)),
+          "height (formerly pendulum_length_ratio; vip's lateral_length_ratio is over the robot's own pendulum "
+          "length instead)", aliases=("pendulum_length_ratio",)),
     shared("swing_height", default=0.012, max=0.04),
     shared("turn", min=-5.0, max=5.0,
            help="heading change per step [deg] (coordinate transformation of the footsteps)"),
@@ -226,7 +227,7 @@ def _design(robot: Robot, params: dict[str, Any]) -> _Design:
     lat = la.lateral_model(robot, "left", la.KAPPA_EQ31, theta=stance_pose)
     g = lat.gravity
     com_h = lat.height + lay.ankle_height
-    L_design = float(params["lateral_length_ratio"]) * com_h
+    L_design = float(params["lateral_height_ratio"]) * com_h
     psi_mid = la.lateral_apex(lat, lay.length, T_s, T_d, math.sqrt(g / L_design))
     tread = abs(legs["left"].sole[1] - legs["right"].sole[1])
     return _Design(robot=robot, T=T, T_s=T_s, T_d=T_d, n=n, turn=turn, bend=bend, theta_f=theta_f, rate_row=rate_row,
@@ -323,7 +324,7 @@ def run(robot: Robot, params: dict[str, Any], ctx: PlanContext) -> Motion:
         priors.append(((plan.w2, plan.c_y), plan.jacobian))
         if plan.miss > 1e-3:
             warnings.append(f"double support {k + 1}: the next single support starts {plan.miss:.3g} rad (rad/s) off "
-                            "its lateral state; change double_support_ratio or lateral_length_ratio")
+                            "its lateral state; change double_support_ratio or lateral_height_ratio")
         ds_info.append(plan.info(k + 1, d.g) | {
             "speed_in_m_s": ds.v0, "speed_out_m_s": float(plan.trajectory["vx"][-1]),
             "speed_required_m_s": d.v_required, "lateral_in_m": ds.d_lat, "lateral_speed_m_s": ds.v_lat})

@@ -140,9 +140,9 @@ def landing_note(label: str, sup: LegLayout, sw: LegLayout, theta_row: np.ndarra
     on the floor and :func:`landing_posture` changed it to ``theta_f``: how far the ankle was off and both sets of
     angles in Table 3's convention [deg]; None when nothing was changed (more than ``LANDING_NOTE_DEG``).
 
-    On the shipped robots Table 3's rows leave the swing ankle below the support ankle (the printed angles are
-    rounded to the degree): the 11 mm row by 0.1 mm, corrected by up to 0.5°; the 34 mm row by 1.3 mm, by 2.8°;
-    the 54 mm row by 3.1 mm, by 4.3°.
+    Table 3's angles are printed to the degree: on Mk.3's legs the 34 mm and 54 mm rows leave the swing ankle 1.3
+    and 3.1 mm below the support ankle (corrected by up to 2.8° and 4.3°), the 11 mm row 0.07 mm above it (0.5°);
+    on the other shipped robots the 54 mm row misses by 2.9 (Mk.5) to 4.1 mm (Mk.1).
     """
     change = np.degrees(np.asarray(theta_f) - np.asarray(theta_row))
     if np.max(np.abs(change)) <= LANDING_NOTE_DEG:

@@ -20,7 +20,8 @@ support ankle at touch-down).  The row is the *landing posture*: its stance
 is the step length.  On Mk.3's legs (thigh = shank = 90.5 mm) the rows'
 stances are 11.1, 34.6 and 53.4 mm — the paper's 11, 34 and 53–54 mm — which
 confirms the reading.  The table's swing-leg angles leave the swing ankle
-up to 3 mm below the support ankle on the shipped robots, so the row is
+up to 4.1 mm below the support ankle on the shipped robots (Mk.1's 54 mm
+row; 3.1 mm on Mk.3), so the row is
 changed as little as possible (least squares over θ1, θ2, θ4, θ5) to put
 the foot on the floor at the row's stance; the corrections (a few degrees)
 are reported in ``info`` and, with the angles as printed and as used, in

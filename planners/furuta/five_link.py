@@ -334,11 +334,6 @@ def kick_gain(coef: Coefficients, theta5s: float, period: float, kick_time: floa
         kicked_step(coef, theta5s, period, 0.0, 1.0, 0.0, kick_time)[0]
 
 
-def kick_force(k_kick: float, dtheta1s: float, dtheta1_0: float) -> float:
-    """Eq. 24: F = K_kick (θ̇1s − θ̇1(0)) [N] for a gain ``k_kick`` [N s/rad]."""
-    return float(k_kick) * (float(dtheta1s) - float(dtheta1_0))
-
-
 def ankle_moment(p: FiveLink, theta: np.ndarray, theta_dd: np.ndarray) -> np.ndarray:
     """The floor's moment about the support ankle ``(N,)`` [N m] for link motions ``theta``, ``theta_dd (N, 5)``.
 

@@ -189,9 +189,12 @@ def pelvis_fade(s: np.ndarray, *, rest: bool) -> np.ndarray:
     """The fade of Eq. 26's pelvis coupling over a step's phase ``s`` = t/T: sin²(πs), 0 at both support exchanges
     (pelvis level, both feet flat).  The first and last steps begin or end at rest with the leg leaning (ρ ≠ 0,
     where the start and stop double supports have no pelvis roll), so there it is |sin(πs)|³: no pelvis roll
-    acceleration at lift-off or touch-down — sin²'s would jerk a heavy trunk sideways as the foot lifts (3–8 mm
-    of ZMP off the lateral model on Mk.3, Mk.4 and HOAP-1, 16 mm on Unitree G1).  The power 3 rather than 4
-    keeps the first step's ZMP within Fig. 20's 20 mm inwards on Mk.3 (sin⁴: 20.1 mm)."""
+    acceleration at lift-off or touch-down — sin²'s jerks a heavy trunk sideways as the foot lifts.  A trade, not
+    a free gain: at the lift-off frame the multi-body ZMP is then within 0.2–1.4 mm of the lateral model on the
+    shipped robots (0.2–8.4 mm with sin²; 16 mm on Unitree G1), while over the rest of that single support,
+    where the model has no pelvis roll, it strays up to 1.7–4.2 mm further from it than with sin²; the robots'
+    support margins change by −0.6 to +1.0 mm.  The power 3 rather than 4 keeps the first step's ZMP within
+    Fig. 20's 20 mm inwards on Mk.3 (sin⁴: 20.1 mm)."""
     f = np.abs(np.sin(math.pi * np.asarray(s, dtype=float)))
     return f ** 3 if rest else f * f
 
@@ -262,7 +265,7 @@ def lateral_apex(lat: LateralModel, leg: float, T_s: float, T_d: float, omega_v:
     lo = 1e-6 * hi
     if f(lo) * f(hi) > 0:
         raise InfeasiblePlanError("no lateral motion joins single and double supports for these timings; "
-                                  "change double_support_ratio or lateral_length_ratio")
+                                  "change double_support_ratio or lateral_height_ratio")
     return brentq(f, lo, hi, xtol=1e-12)
 
 

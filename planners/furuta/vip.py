@@ -286,7 +286,7 @@ def _support_leg(d: _Design, k: int, tt: np.ndarray, carry: _Carry,
             tk = min(0.5 * T, 1.25 * tk)
         angles = traj(tt)
     kick = {"th1s": th1s, "th_end": th_end, "w0": w0, "w_natural": float(w_natural), "u_kick": float(u_kick),
-            "tk": tk, "force": 0.0 if k == 0 else fl.kick_force(fl.kick_gain(c, theta5s, T, tk) / d.L, w0, w_natural)}
+            "tk": tk, "force": u_kick / d.L}    # Eq. 24: K_kick (θ̇1s − θ̇1(0)) = u_k / L (five_link.kick_gain)
     return angles, kick
 
 
@@ -326,7 +326,8 @@ def _step_info(d: _Design, k: int, kick: dict[str, float], th1: np.ndarray, pr: 
 def _plan_step(d: _Design, k: int, tau: np.ndarray, carry: _Carry,
                log: FootLog) -> tuple[PhaseMotion, dict[str, Any], Footprint, _Carry, dict[str, Any]]:
     """Step ``k`` at times ``tau`` [s]: the sagittal 5-link pendulum (:func:`_support_leg`, :func:`_swing_leg`), the
-    lateral pendulum of Eqs. 25–28 (:func:`_lateral_step`) with Eq. 26's pelvis coupling faded by sin²(πt/T), the
+    lateral pendulum of Eqs. 25–28 (:func:`_lateral_step`) with Eq. 26's pelvis coupling faded
+    (:func:`planners.furuta.lateral_pendulum.pelvis_fade`), the
     feet turning by ``turn`` (the pelvis keeping their mean heading).
 
     Returns its motion, its ``info`` entry, the landing print, what the next step needs and the end rates

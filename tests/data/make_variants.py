@@ -12,6 +12,7 @@ twin in the shipped robots' conventions (mk3 without its sole links):
 * ``arms_head``: mk3 plus two 3-joint arms, a head on a continuous joint and a gripper finger with a mimic joint;
 * ``backward_root``: a massless root link ``base_link`` whose x axis points backwards and y to the right (iCub's
   convention), the feet's collision geometry a COLLADA box that declares ``Y_UP``, no sole links;
+* ``sideways_root``: a massless root link whose x axis points to the robot's left (a quarter turn), no sole links;
 * ``scaled_x4``: mk3 four times as large (lengths × 4, masses × 64, inertias × 1024), a robot of a 0.84 m leg.
 
 The kinematics and masses of the first four (and of ``backward_root``) equal the twin's exactly, so their walks
@@ -168,6 +169,20 @@ def backward_root(folder: Path) -> ET.Element:
     return root
 
 
+def sideways_root() -> ET.Element:
+    root = _load()
+    _drop_soles(root)
+    base = ET.Element("link", name="base_link")
+    joint = ET.Element("joint", name="base_to_waist", type="fixed")
+    ET.SubElement(joint, "parent", link="base_link")
+    ET.SubElement(joint, "child", link="waist")
+    ET.SubElement(joint, "origin", xyz="0 0 0", rpy="0 0 -1.5707963267948966")
+    root.insert(0, joint)
+    root.insert(0, base)
+    root.set("name", "sideways_root")
+    return root
+
+
 def roll_before_pitch() -> ET.Element:
     root = _load()
     joints = {j.get("name"): j for j in root.findall("joint")}
@@ -261,6 +276,7 @@ def scaled_x4() -> ET.Element:
 
 def main() -> None:
     for name, make in (("conventional", conventional), ("renamed_negated", renamed_negated), ("torso_root", torso_root),
+                       ("sideways_root", sideways_root),
                        ("fixed_in_legs", fixed_in_legs), ("roll_before_pitch", roll_before_pitch),
                        ("arms_head", arms_head), ("scaled_x4", scaled_x4)):
         folder = OUT / name
