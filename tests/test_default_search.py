@@ -117,7 +117,7 @@ def test_the_search_scores_a_motion_as_its_evaluation_would(planner):
     from gait_designer.planners.common.evaluate import evaluate
 
     robot, spec = load_robot("mk4"), get_planner(planner)
-    for cand in ({"step_period": 0.5}, {"step_period": 0.4}):
+    for cand in ({"step_period": 0.6}, {"step_period": 0.8}):
         params = resolve(spec.params, cand, robot=robot, planner=planner)
         motion = spec.run(robot, params, PlanContext())
         full = clean_margin(robot, evaluate(robot, motion, planner=planner, params=params))

@@ -141,7 +141,7 @@ def test_a_design_that_cannot_be_planned_is_a_row_with_its_error():
     (["--vary", "step_length=0.02:0.02:3"], "empty range"),
     (["--vary", "step_length=0.02:0.05:0"], "whole number"),
     (["--vary", "step_length=0.02:0.9:3"], "out of range"),
-    (["--vary", "step_length=0.02:0.05:101", "--vary", "step_period=0.4:1:100"], "--max-points 10100"),
+    (["--vary", "step_length=0.02:0.05:101", "--vary", "step_period=0.5:1:100"], "--max-points 10100"),
     (["--vary", "step_length=0.02:0.05:3", "--max-points", "2"], "--max-points 3"),
     (["--vary", "final_state=1:2:3"], "unknown parameter"),
     (["--vary", "step_length=0.02:0.05:3", "--vary", "step_length=0.01,0.02"], "twice"),

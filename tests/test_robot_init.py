@@ -265,7 +265,11 @@ def test_init_on_a_shipped_urdf_finds_its_robot_toml(tmp_path, name):
 
 
 def test_the_shipped_robots_keep_the_declared_ranges():
-    """Every shipped robot's legs lie in the size band: its parameters are the declared ones, unscaled."""
+    """Every shipped robot's legs lie in the size band: its parameters are the declared ones, unscaled — but for a
+    range's lower end raised on the robot (``Param.robot_min``: sway's step period, the shortest that keeps the
+    reference ZMP inside its soles)."""
+    import dataclasses
+
     from gait_designer.planners import all_planners
     from gait_designer.planners.common.params import size_factor
 
@@ -273,7 +277,11 @@ def test_the_shipped_robots_keep_the_declared_ranges():
         robot = load_robot(name)
         assert size_factor(robot) == 1.0, name
         for spec in all_planners():
-            assert spec.params_for(robot) == spec.params
+            for mine, declared in zip(spec.params_for(robot), spec.params):
+                if declared.robot_min is not None:
+                    assert mine.min >= declared.min and mine.max == declared.max, (name, spec.name, mine.name)
+                    mine = dataclasses.replace(mine, min=declared.min)
+                assert mine == declared, (name, spec.name, mine.name)
 
 
 def test_a_four_times_larger_mk3_gets_scaled_ranges_and_plans_cleanly(folders):

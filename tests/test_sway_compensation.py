@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from gait_designer.planners.common.footsteps import plan_footsteps
+from gait_designer.planners.common.footsteps import footsteps_from_params, plan_footsteps
 from gait_designer.planners.common.support_polygon import support_margin
 from gait_designer.planners.kurazume.sway_blocks import periodic_speed
 from gait_designer.planners.kurazume.sway_compensation import natural_sway_width, sway_compensation
@@ -221,3 +221,33 @@ def test_the_default_sway_width_follows_the_period_and_keeps_the_reference_zmp_i
     entry = get_planner("sway").to_json_for(robot)
     (width,) = [e for e in entry["params"] if e["name"] == "sway_width"]
     assert width["follows"] == ["com_height", "step_period", "double_support_ratio"]
+
+
+@pytest.mark.parametrize("name", SHIPPED_ROBOTS)
+def test_the_reference_zmp_stays_inside_the_soles_for_every_period_in_range(name):
+    """``step_period``'s range starts at the shortest period at which the robot's default walk keeps its
+    reference ZMP inside the soles (sway's, straight's and preview's, which share it): every slider step from
+    there to 1 s, and 2 to 4 s, keeps it inside; one step below, it leaves them (at 0.3 s Mk.3's left by 33 mm)."""
+    from gait_designer.planners import ParamError, get_planner, plan
+    from gait_designer.planners.common.params import params_for
+    from gait_designer.robots import load_robot
+
+    robot = load_robot(name)
+    for planner in ("sway", "straight", "preview"):
+        (spec,) = [p for p in params_for(get_planner(planner).params, robot) if p.name == "step_period"]
+        assert spec.min >= 0.4, planner
+    low, step = spec.min, spec.step
+    periods = [round(low + k * step, 9) for k in range(int(round((1.0 - low) / step)) + 1)] + [2.0, 3.0, 4.0]
+    for period in periods:
+        p = plan(robot, "sway", {"step_period": period, "iterations": 0})
+        margin = support_margin(p.zmp_ref, p.feet, p.support, robot.sole_length, robot.sole_width)
+        assert margin.min() > 0.0, (period, margin.min())
+    with pytest.raises(ParamError, match="step_period=.* is out of range"):
+        plan(robot, "sway", {"step_period": round(low - step, 9)})
+    quick = round(low - step, 9)                 # one slider step below the range: the soles do not hold it
+    fs = footsteps_from_params(p.params, robot.tread, step_period=quick)
+    tr = sway_compensation(fs, com_height=p.params["com_height"], sole=(robot.sole_length, robot.sole_width),
+                           sway_width=natural_sway_width(com_height=p.params["com_height"], step_period=quick,
+                                                         double_support_ratio=p.params["double_support_ratio"],
+                                                         tread=robot.tread))
+    assert support_margin(tr.zmp, fs.feet, fs.support, robot.sole_length, robot.sole_width).min() < 0.0

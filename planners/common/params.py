@@ -34,7 +34,8 @@ class Param:
     ``"time"``, ``"rate"`` (1/time) or ``"accel"`` (1/time²) for a parameter
     whose default and range follow the robot's size (:func:`params_for`),
     ``""`` otherwise.  ``aliases`` are older names of the parameter, accepted wherever a name is
-    (:func:`canonical`) and never written.
+    (:func:`canonical`) and never written.  ``robot_min``, when given, raises the (scaled) range's lower end
+    for a robot to the value it computes — the smallest that still makes sense on it (:func:`params_for`).
     """
 
     name: str
@@ -53,6 +54,7 @@ class Param:
     follow_default: Callable[[Robot, Mapping[str, Any]], float] | None = dataclasses.field(
         default=None, compare=False, repr=False)
     aliases: tuple[str, ...] = ()
+    robot_min: Callable[[Robot], float] | None = dataclasses.field(default=None, compare=False, repr=False)
 
     @property
     def is_choice(self) -> bool:
@@ -289,9 +291,17 @@ def scaled(p: Param, factor: float) -> Param:
 
 
 def params_for(specs: Sequence[Param], robot: Robot | None) -> tuple[Param, ...]:
-    """The parameters as they apply to ``robot``: sized ones scaled by :func:`size_factor` (unchanged when None)."""
+    """The parameters as they apply to ``robot``: sized ones scaled by :func:`size_factor`, and a range's lower end
+    raised to ``Param.robot_min`` where one is given (unchanged when ``robot`` is None)."""
     factor = size_factor(robot)
-    return tuple(scaled(p, factor) for p in specs)
+    return tuple(_raised(scaled(p, factor), robot) for p in specs)
+
+
+def _raised(p: Param, robot: Robot | None) -> Param:
+    if robot is None or p.robot_min is None:
+        return p
+    low = float(p.robot_min(robot))
+    return p if p.min is not None and low <= p.min else dataclasses.replace(p, min=low)
 
 
 def parse_assignments(items: Sequence[str]) -> dict[str, str]:

@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from gait_designer.planners.common import derived_cache
 from gait_designer.planners.common.context import PlanContext
 from gait_designer.planners.common.default_search import period_candidates
 from gait_designer.planners.common.footsteps import Footsteps, footsteps_from_params
@@ -77,6 +78,32 @@ def _default_step_period(robot: Robot) -> float:
 
 
 @per_robot_model
+def _shortest_step_period(robot: Robot) -> float:
+    """The shortest step period [s] on the slider's grid at which the robot's default walk keeps its reference ZMP
+    inside the soles: from the default step period down, while it does.  Quicker steps need more lateral ZMP
+    travel at the start and the stop than the soles give whatever the sway width (Eqs. 1–6 fix the COG's motion
+    normal to each ZMP line): on Mk.3, 0.3 s per step leaves them by 33 mm.  The lower end of ``step_period``'s
+    range; the scaled one where even the default does not keep them."""
+    kept = derived_cache.load("range", "step_period", robot)      # found by an earlier process on this robot
+    if kept is not None and isinstance(kept.get("min"), (int, float)):
+        return float(kept["min"])
+    k = size_factor(robot)
+    p = scaled(SHARED["step_period"], k)
+    start, step, low = _default_step_period(robot), float(p.step), float(p.min)
+    kw = dict(com_height=stand_com_height(robot), step_length=float(scaled(SHARED["step_length"], k).default),
+              double_support_ratio=float(SHARED["double_support_ratio"].default), tread=robot.tread,
+              sole=(robot.sole_length, robot.sole_width), n_steps=int(SHARED["n_steps"].default), margin=0.0)
+    if sole_keeping_period(np.array([start]), **kw) is None:
+        derived_cache.store("range", "step_period", robot, {"min": low})
+        return low
+    best = start
+    while best - step >= low - 1e-9 and sole_keeping_period(np.array([round(best - step, 9)]), **kw) is not None:
+        best = round(best - step, 9)
+    derived_cache.store("range", "step_period", robot, {"min": best})
+    return best
+
+
+@per_robot_model
 def _default_sway_width(robot: Robot) -> float:
     """The natural sway width [m] at the declared defaults: the robot's tread, its standing COG height (as the
     slider shows it) and its default step period — what a plan with nothing set takes unless its robot.toml
@@ -99,9 +126,10 @@ def _following_sway_width(robot: Robot, values: Mapping[str, Any]) -> float:
                           float(values["double_support_ratio"]), float(robot.tread))
 
 
-STEP_PERIOD = shared("step_period", robot_default=_default_step_period,
+STEP_PERIOD = shared("step_period", robot_default=_default_step_period, robot_min=_shortest_step_period,
                      help="duration of one step (half a walking cycle); default: the shortest (from the size-scaled "
-                          "one up) at which the default walk keeps the reference ZMP inside the soles")
+                          "one up) at which the default walk keeps the reference ZMP inside the soles; range: from "
+                          "the shortest at which it still keeps it inside them")
 SWAY_WIDTH = shared("sway_width", robot_default=_default_sway_width,
                     follows=("com_height", "step_period", "double_support_ratio"),
                     follow_default=_following_sway_width,
