@@ -152,17 +152,21 @@ def _mk5_step(s: Scenarios) -> float:
     return 1000.0 * steady[0]
 
 
+def steady_lateral_excursion(p: Any) -> float:
+    """The largest peak-to-peak lateral ZMP [m], from the support sole centre, over a walk's steady single
+    supports (Fig. 25's quantity)."""
+    worst = 0.0
+    for t0, t1 in p.info["single_support_s"][1:-1]:
+        m = (p.t > t0 + 0.5 * p.dt) & (p.t < t1 - 0.5 * p.dt) & (p.support != "double")
+        side = p.support[m][0]
+        worst = max(worst, float(np.ptp(p.zmp[m, 1] - p.feet[side][m, 1])))
+    return worst
+
+
 def _stamping_ratio(s: Scenarios) -> float:
     """Fig. 25: the largest steady peak-to-peak lateral ZMP of stamping with the double support over without."""
-    def excursion(p: Any) -> float:
-        worst = 0.0
-        for t0, t1 in p.info["single_support_s"][1:-1]:
-            m = (p.t > t0 + 0.5 * p.dt) & (p.t < t1 - 0.5 * p.dt) & (p.support != "double")
-            side = p.support[m][0]
-            worst = max(worst, float(np.ptp(p.zmp[m, 1] - p.feet[side][m, 1])))
-        return worst
-    return (excursion(s.furuta("mk3", "double-support", final_state="stamp", n_steps=6))
-            / excursion(s.furuta("mk3", "final-states", final_state="stamp", n_steps=6)))
+    return (steady_lateral_excursion(s.furuta("mk3", "double-support", final_state="stamp", n_steps=6))
+            / steady_lateral_excursion(s.furuta("mk3", "final-states", final_state="stamp", n_steps=6)))
 
 
 def _fig26_momentum(s: Scenarios) -> float:

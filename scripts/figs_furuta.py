@@ -28,6 +28,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from fidelity import steady_lateral_excursion  # noqa: E402
 from figs_kurazume import save_figure  # noqa: E402
 
 from gait_designer.robots import Robot
@@ -200,15 +201,6 @@ def fig24(data: dict[str, Any], out: Path) -> Path:
     return save_figure(fig, out, "fig24_final_states.png")
 
 
-def _lateral_excursion(p) -> float:
-    worst = 0.0
-    for t0, t1 in p.info["single_support_s"][1:-1]:
-        m = (p.t > t0 + 0.5 * p.dt) & (p.t < t1 - 0.5 * p.dt) & (p.support != "double")
-        side = p.support[m][0]
-        worst = max(worst, float(np.ptp(p.zmp[m, 1] - p.feet[side][m, 1])))
-    return worst
-
-
 def fig25(data: dict[str, Any], out: Path) -> Path:
     """Fig. 25: lateral ZMP of stamping without (a, strategy II) and with (b, strategy III) double support."""
     fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
@@ -221,7 +213,7 @@ def fig25(data: dict[str, Any], out: Path) -> Path:
         ax.plot(p.t, 1000 * p.feet["right"][:, 1], color="0.6", lw=0.7, ls="--")
         ax.set_ylabel("lateral [mm]")
         ax.set_title(title, fontsize=9)
-        excursion = 1000 * _lateral_excursion(p)
+        excursion = 1000 * steady_lateral_excursion(p)
         notes.append(_ours(f"{title[:3]} steady single-support lateral ZMP excursion {excursion:.1f} mm"))
     axes[0].legend(fontsize=7, loc="upper right")
     axes[1].set_xlabel("time [s]")

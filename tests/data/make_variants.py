@@ -78,16 +78,21 @@ def renamed_negated() -> ET.Element:
     return root
 
 
-def torso_root() -> ET.Element:
-    root = _load()
-    _drop_soles(root)
+def _root_link(root: ET.Element, *, xyz: str, rpy: str = "0 0 0") -> None:
+    """A massless root link ``base_link`` above the waist, joined to it by a fixed joint at ``xyz`` / ``rpy``."""
     base = ET.Element("link", name="base_link")
     joint = ET.Element("joint", name="base_to_waist", type="fixed")
     ET.SubElement(joint, "parent", link="base_link")
     ET.SubElement(joint, "child", link="waist")
-    ET.SubElement(joint, "origin", xyz="-0.01 0 -0.04", rpy="0 0 0")
+    ET.SubElement(joint, "origin", xyz=xyz, rpy=rpy)
     root.insert(0, joint)
     root.insert(0, base)
+
+
+def torso_root() -> ET.Element:
+    root = _load()
+    _drop_soles(root)
+    _root_link(root, xyz="-0.01 0 -0.04")
     root.set("name", "torso_root")
     return root
 
@@ -152,13 +157,7 @@ def _box_dae_y_up(path: Path, size: tuple[float, float, float]) -> None:
 def backward_root(folder: Path) -> ET.Element:
     root = _load()
     _drop_soles(root)
-    base = ET.Element("link", name="base_link")
-    joint = ET.Element("joint", name="base_to_waist", type="fixed")
-    ET.SubElement(joint, "parent", link="base_link")
-    ET.SubElement(joint, "child", link="waist")
-    ET.SubElement(joint, "origin", xyz="0 0 0", rpy="0 0 3.141592653589793")
-    root.insert(0, joint)
-    root.insert(0, base)
+    _root_link(root, xyz="0 0 0", rpy="0 0 3.141592653589793")
     _box_dae_y_up(folder / "meshes" / "foot_plate.dae", (0.075, 0.06, 0.006))
     for side in SIDES:
         foot = next(link for link in root.findall("link") if link.get("name") == f"{side}_foot")
@@ -172,13 +171,7 @@ def backward_root(folder: Path) -> ET.Element:
 def sideways_root() -> ET.Element:
     root = _load()
     _drop_soles(root)
-    base = ET.Element("link", name="base_link")
-    joint = ET.Element("joint", name="base_to_waist", type="fixed")
-    ET.SubElement(joint, "parent", link="base_link")
-    ET.SubElement(joint, "child", link="waist")
-    ET.SubElement(joint, "origin", xyz="0 0 0", rpy="0 0 -1.5707963267948966")
-    root.insert(0, joint)
-    root.insert(0, base)
+    _root_link(root, xyz="0 0 0", rpy="0 0 -1.5707963267948966")
     root.set("name", "sideways_root")
     return root
 
