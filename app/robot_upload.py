@@ -8,7 +8,7 @@ Everything uploaded is hostile input:
 * zip members with an absolute path, a drive, ``..``, a symlink or a device
   file are refused (nothing is extracted by ``extractall``: each regular
   file is written under the tab's scratch folder by name);
-* the URDF's XML is checked (``robots.model.check_urdf_xml``: no DTD or
+* the URDF's XML is checked (``robots.urdf_model.check_urdf_xml``: no DTD or
   entities, one tree); every mesh it names must resolve, by the resolver
   the 3D view uses (``robots.geometry.resolve_mesh``), to a file inside the
   upload, and no mesh name may hold ``..`` or be absolute;
@@ -133,9 +133,9 @@ def _check_meshes(urdf: Path, root: Path) -> None:
 
 def _robot_in(root: Path) -> tuple[Robot, str, bool]:
     """Load the robot folder ``root`` (inferring its robot.toml when it has none): robot, toml text, inferred."""
-    from gait_designer.robots.model import check_urdf_xml
     from gait_designer.robots.robot_init import folder_urdf, infer_robot
     from gait_designer.robots.robot_toml import robot_toml_text
+    from gait_designer.robots.urdf_model import check_urdf_xml
 
     toml = root / "robot.toml"
     if toml.is_file():

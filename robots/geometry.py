@@ -87,8 +87,7 @@ def resolve_mesh(filename: str, urdf_dir: Path) -> Path | None:
 #: (trimesh leaves the file's coordinates as they are)
 COLLADA_UP: dict[str, np.ndarray] = {
     "Y": np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]]),      # +90° about x: y → z
-    "X": np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]) @ np.array(
-        [[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]]),                 # x → z
+    "X": np.array([[0.0, -1.0, 0.0], [0.0, 0.0, -1.0], [1.0, 0.0, 0.0]]),     # x → z (and y → −x)
 }
 _UP_AXIS = re.compile(rb"<up_axis>\s*([XYZ])_UP\s*</up_axis>")
 

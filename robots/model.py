@@ -27,7 +27,6 @@ import pinocchio as pin
 
 from gait_designer.robots.errors import RobotError, UnknownRobotError
 from gait_designer.robots.servos import SERVO_TYPES, Servo
-from gait_designer.robots.urdf_model import check_urdf_xml as check_urdf_xml  # re-exported
 from gait_designer.robots.urdf_model import pinocchio_model, root_rotation, turn_root
 
 __all__ = ["ROBOTS_DIR", "SHIPPED_ROBOTS", "SIDES", "Leg", "Robot", "list_robots", "load_robot", "robot_folder"]

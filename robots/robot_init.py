@@ -226,21 +226,27 @@ def root_yaw(zp: ZeroPose, chains: dict[str, LegChain]) -> float:
     return 0.0 if abs(out) < 1e-12 else out
 
 
-def _facing_yaw(model: pin.Model, urdf_path: Path) -> float:
-    """The root link's yaw in the walking frame (:func:`root_yaw`).  A root turned by a quarter turn has its
-    legs' pitch and roll axes swapped, so the legs are first looked for in the frame as it is, then turned by
-    90°; the first error stands when neither finds them."""
+def _in_walking_frame(model: pin.Model, urdf_path: Path) -> tuple[float, pin.Model, ZeroPose, dict[str, LegChain]]:
+    """The root link's yaw in the walking frame (:func:`root_yaw`), and the model, its zero pose and its legs read
+    in that frame.  A root turned by a quarter turn has its legs' pitch and roll axes swapped, so the legs are
+    first looked for in the frame as it is, then turned by 90°; the first error stands when neither finds them."""
     first: RobotError | None = None
     for turn in (0.0, math.pi / 2):
-        zp = zero_pose(turn_root(model, root_rotation((0.0, 0.0, turn))), urdf_path)
+        turned = turn_root(model, root_rotation((0.0, 0.0, turn)))
+        zp = zero_pose(turned, urdf_path)
         try:
             chains = find_legs(zp)
         except RobotError as exc:
             first = first or exc
             continue
-        yaw = turn + root_yaw(zp, chains)
-        yaw = math.atan2(math.sin(yaw), math.cos(yaw))
-        return 0.0 if abs(yaw) < 1e-12 else yaw
+        extra = root_yaw(zp, chains)
+        yaw = math.atan2(math.sin(turn + extra), math.cos(turn + extra))
+        yaw = 0.0 if abs(yaw) < 1e-12 else yaw
+        if extra:                     # read again in the frame that faces forward
+            turned = turn_root(model, root_rotation((0.0, 0.0, yaw)))
+            zp = zero_pose(turned, urdf_path)
+            chains = find_legs(zp)
+        return yaw, turned, zp, chains
     raise first  # type: ignore[misc]
 
 
@@ -248,11 +254,7 @@ def infer_robot(urdf_path: Path, *, servo_type: str | None = None) -> InferredRo
     """The :class:`InferredRobot` of a URDF file (module docstring)."""
     urdf_path = Path(urdf_path).resolve()
     model, locked = pinocchio_model(urdf_path)
-    yaw = _facing_yaw(model, urdf_path)
-    if yaw:                           # the root link faces another way: read everything in the walking frame
-        model = turn_root(model, root_rotation((0.0, 0.0, yaw)))
-    zp = zero_pose(model, urdf_path)
-    chains = find_legs(zp)
+    yaw, model, zp, chains = _in_walking_frame(model, urdf_path)   # iCub's root link faces backwards
     legs = {side: _leg(zp, chains[side]) for side in SIDES}
     in_legs = {j for leg in legs.values() for j in leg.joints}
     hips = [zp.data.oMi[chains[s].joint_ids[0]].translation[2] for s in SIDES]

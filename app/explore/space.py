@@ -94,7 +94,7 @@ def parse_axis(text: str, by_name: dict[str, Param], *, planner: str, intervals:
     form = "KEY=LO:HI" if intervals else "KEY=LO:HI:N"
     if not sep or not key or not spec:
         raise ExploreError(f"--vary {text!r}: expected {form} or KEY=a,b,c")
-    param = by_name.get(key) or param_named(tuple(by_name.values()), key)
+    param = param_named(tuple(by_name.values()), key)
     if param is None:
         raise ExploreError(f"--vary {key}: unknown parameter of planner '{planner}'; known: {', '.join(by_name)}")
     if ":" in spec:

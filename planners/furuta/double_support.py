@@ -80,13 +80,9 @@ from gait_designer.planners.furuta import lateral_pendulum as la
 from gait_designer.planners.furuta.double_support_pendulum import DoubleSupport, DoubleSupportPlan, WarmStart
 from gait_designer.planners.furuta.final_state_steps import (
     STEP_CHOICE,
-    TABLE3,
-    landing_note,
-    landing_posture,
     relabel,
-    row_for_step,
     stance,
-    table_to_b1,
+    steady_landing,
 )
 from gait_designer.planners.furuta.footprints import (
     FootLog,
@@ -210,15 +206,11 @@ def _design(robot: Robot, params: dict[str, Any]) -> _Design:
     turn = math.radians(float(params["turn"]))
     require_hip_yaw(robot, turn)
     legs = {s: leg_layout(robot, s) for s in SIDES}
-    solved = params["final_state"] == STEP_CHOICE
-    step = float(params["step_length"]) if solved else None
-    theta_table, rate_table = (row_for_step(legs["left"], legs["right"], step) if solved
-                               else TABLE3[str(params["final_state"])])
-    k = size_scale("rate", size_factor(robot))            # Mk.3's rates on a robot of another size (final_states)
-    theta_row, rate_row = table_to_b1(theta_table, tuple(r * k for r in rate_table))
+    steady = steady_landing(legs["left"], legs["right"], str(params["final_state"]),
+                            step_length=float(params["step_length"]), rate_scale=size_scale("rate", size_factor(robot)))
+    rate_row = steady.rate_row
     bend = math.radians(float(params["knee_bend"]))
-    landing = landing_posture(legs["left"], legs["right"], theta_row, step=step)
-    theta_f, S_row = crouched_landing(legs["left"], legs["right"], landing, bend)
+    theta_f, S_row = crouched_landing(legs["left"], legs["right"], steady.theta_f, bend)
     crouch = [float(v) for v in crouch_angles(legs["left"], bend)]
     th_req, w_req = relabel(theta_f, rate_row)            # what strategy II would start the next step with
     lay = legs["left"]
@@ -235,8 +227,7 @@ def _design(robot: Robot, params: dict[str, Any]) -> _Design:
                    psi_mid=psi_mid, a_lat=lat.alpha, qm=lat.q_m, swing_h=float(params["swing_height"]), tread=tread,
                    half_width=0.5 * (tread + robot.sole_width), lever=float(hip_distance(lay, bend)),
                    sides=["left" if k % 2 == 0 else "right" for k in range(n)],
-                   landing_note=None if solved else landing_note(str(params["final_state"]), legs["left"],
-                                                                 legs["right"], theta_row, landing))
+                   landing_note=steady.note)
 
 
 def _single_support(d: _Design, k: int, ii: np.ndarray, tau: np.ndarray, state: tuple[float, ...] | None,

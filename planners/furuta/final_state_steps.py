@@ -160,6 +160,36 @@ def _degrees(values: np.ndarray) -> str:
     return ", ".join(f"{v:.1f}" for v in values)
 
 
+@dataclass(frozen=True)
+class SteadyLanding:
+    """The steady steps' final state: as chosen (``theta_row``, ``rate_row``, §B1, rad and rad/s), its landing
+    posture ``theta_f`` (:func:`landing_posture`), and the warning when the two differ (:func:`landing_note`)."""
+
+    theta_row: np.ndarray
+    rate_row: np.ndarray
+    theta_f: np.ndarray
+    note: str | None
+
+
+def steady_landing(sup: LegLayout, sw: LegLayout, choice: str, *, step_length: float, rate_scale: float,
+                   custom: tuple[tuple[float, ...], tuple[float, ...]] | None = None) -> SteadyLanding:
+    """The :class:`SteadyLanding` of ``final_state`` = ``choice``: a Table 3 row, the row solved for
+    ``step_length`` [m] (:data:`STEP_CHOICE`, :func:`row_for_step`, landed at exactly that step, no note), or the
+    ``custom`` (θ_f [deg], θ̇_f [deg/s]) of strategy II.  A row's rates are Mk.3's, times ``rate_scale``
+    (``size_scale("rate", …)`` on a robot of another size: the same angles at the same fraction of a longer step);
+    custom rates are taken as given."""
+    solved = choice == STEP_CHOICE
+    if choice == "custom" and custom is not None:
+        theta_deg, rate_deg = custom
+    else:
+        theta_deg, rate = row_for_step(sup, sw, step_length) if solved else TABLE3[choice]
+        rate_deg = tuple(r * rate_scale for r in rate)
+    theta_row, rate_row = table_to_b1(theta_deg, rate_deg)
+    theta_f = landing_posture(sup, sw, theta_row, step=step_length if solved else None)
+    return SteadyLanding(theta_row, rate_row, theta_f,
+                         None if solved else landing_note(choice, sup, sw, theta_row, theta_f))
+
+
 def clearance_amplitude(sup: LegLayout, sw: LegLayout, theta_mid: np.ndarray, height: float) -> float:
     """φs [rad] of the swing-knee term that lifts the swing ankle by ``height`` [m] above its level at mid-step."""
     if height <= 0:

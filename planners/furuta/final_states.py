@@ -99,13 +99,12 @@ from gait_designer.planners.furuta.final_state_steps import (
     StepPlan,
     b1_to_table,
     clearance_amplitude,
-    landing_note,
     landing_posture,
     model_zmp_sagittal,
     relabel,
-    row_for_step,
     sagittal_step,
     stability_range,
+    steady_landing,
     table_to_b1,
     turned_exchange,
 )
@@ -184,23 +183,6 @@ PARAMS: tuple[Param, ...] = (
 
 # ============================================================================ the planner
 
-def _steady_row(params: dict[str, Any], robot: Robot) -> tuple[tuple[float, ...], tuple[float, ...]]:
-    """The steady steps' final state (θ_f, θ̇_f) in Table 3's convention [deg, deg/s]: a row, or the custom one.
-
-    A row's rates are Mk.3's; on a robot outside the small-biped size band they scale by 1/√k
-    (``planners.common.params.size_factor``: the same angles at the same fraction of a longer step)."""
-    choice = str(params["final_state"])
-    if choice == "custom":
-        return (tuple(float(params[f"theta_f_{i}"]) for i in range(1, 6)),
-                tuple(float(params[f"dtheta_f_{i}"]) for i in range(1, 6)))
-    if choice == STEP_CHOICE:
-        theta, rate = row_for_step(leg_layout(robot, "left"), leg_layout(robot, "right"), float(params["step_length"]))
-    else:
-        theta, rate = TABLE3[choice]
-    k = size_scale("rate", size_factor(robot))
-    return theta, tuple(r * k for r in rate)
-
-
 def _check_custom(theta: np.ndarray, rate: np.ndarray) -> None:
     """:class:`ParamError` for a custom final state that would bend a knee backwards."""
     if theta[0] < theta[1] - 1e-9:
@@ -238,26 +220,25 @@ def _design(robot: Robot, params: dict[str, Any]) -> _Design:
     T = float(params["step_period"])
     n = int(params["n_steps"])
     legs = {s: leg_layout(robot, s) for s in SIDES}
-    row_theta, row_rate = _steady_row(params, robot)
-    theta_row, rate_row = table_to_b1(row_theta, row_rate)
+    custom = (tuple(float(params[f"theta_f_{i}"]) for i in range(1, 6)),
+              tuple(float(params[f"dtheta_f_{i}"]) for i in range(1, 6)))
     if params["final_state"] == "custom":
-        _check_custom(np.asarray(row_theta), np.asarray(row_rate))
+        _check_custom(np.asarray(custom[0]), np.asarray(custom[1]))
+    steady = steady_landing(legs["left"], legs["right"], str(params["final_state"]),
+                            step_length=float(params["step_length"]),
+                            rate_scale=size_scale("rate", size_factor(robot)), custom=custom)
     models = {s: fl.five_link_from_robot(robot, s) for s in SIDES}
     lat = {s: la.lateral_model(robot, s, la.KAPPA_EQ31) for s in SIDES}
     turn = math.radians(float(params["turn"]))
     require_hip_yaw(robot, turn)
     first = "left"
-    solved = params["final_state"] == STEP_CHOICE
-    theta_f = landing_posture(legs["left"], legs["right"], theta_row,
-                              step=float(params["step_length"]) if solved else None)
     return _Design(robot=robot, T=T, n=n, legs=legs, models=models, lat=lat, g=models["left"].gravity,
                    lean=-math.radians(float(params["lateral_lean"])), lrate=math.radians(float(params["lateral_rate"])),
                    swing_h=float(params["swing_height"]), turn=turn,
-                   sides=[first if k % 2 == 0 else other(first) for k in range(n)], theta_row=theta_row,
-                   rate_row=rate_row, theta_f=theta_f, theta_rest=landing_posture(legs["left"], legs["right"],
-                                                                                   table_to_b1(*REST)[0]),
-                   landing_note=None if solved else landing_note(str(params["final_state"]), legs["left"],
-                                                                 legs["right"], theta_row, theta_f))
+                   sides=[first if k % 2 == 0 else other(first) for k in range(n)], theta_row=steady.theta_row,
+                   rate_row=steady.rate_row, theta_f=steady.theta_f,
+                   theta_rest=landing_posture(legs["left"], legs["right"], table_to_b1(*REST)[0]),
+                   landing_note=steady.note)
 
 
 def check_steady_step(d: _Design, params: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:

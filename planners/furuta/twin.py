@@ -255,21 +255,19 @@ def _on_robot(base: np.ndarray, q: np.ndarray, robot: Robot, t: Twin) -> tuple[n
     out[:, :3] += np.einsum("nij,j->ni", quat_to_matrix(base[:, 3:7]), t.root_offset)
     Rs, ps = frame_poses(t.robot, [t.robot.legs[s].frame_id for s in SIDES], base, q)
     soles = {side: (Rs[:, k] @ t.soles[side].R, ps[:, k] + Rs[:, k] @ t.soles[side].p) for k, side in enumerate(SIDES)}
-    q_robot, _ = _solve_legs(robot, out, soles, t.sink)     # a pose beyond the sink's reach shows as sole error
     out[:, 2] -= t.sink
+    q_robot, _ = _solve_legs(robot, out, soles)     # a pose beyond the sink's reach shows as sole error
     return out, q_robot, soles
 
 
-def _solve_legs(robot: Robot, base: np.ndarray, soles: dict[str, tuple[np.ndarray, np.ndarray]],
-                sink: float) -> tuple[np.ndarray, float]:
-    """The robot's joints ``(N, J)`` with each sole at ``soles`` below the waist ``base`` lowered by ``sink`` [m], and
-    the largest shortfall [m] left."""
-    low = base.copy()
-    low[:, 2] -= sink
+def _solve_legs(robot: Robot, base: np.ndarray,
+                soles: dict[str, tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, float]:
+    """The robot's joints ``(N, J)`` with each sole at ``soles`` below the waist ``base``, and the largest
+    shortfall [m] left."""
     q = np.tile(robot.hold_q, (len(base), 1))
     short = 0.0
     for side, (R, p) in soles.items():
-        ik = leg_ik(robot, side, low, p, R, max_iter=RETARGET_IK_STEPS)
+        ik = leg_ik(robot, side, base, p, R, max_iter=RETARGET_IK_STEPS)
         q[:, list(robot.legs[side].columns)] = ik.q
         short = max(short, float(ik.shortfall.max()))
     return q, short
@@ -296,7 +294,7 @@ def _reach_sink(robot: Robot, t_robot: Robot, offset: np.ndarray, soles: dict[st
     Rs, ps = frame_poses(t_robot, [t_robot.legs[s].frame_id for s in SIDES], base, q)
     targets = {side: (Rs[:, k] @ soles[side].R, ps[:, k] + Rs[:, k] @ soles[side].p) for k, side in enumerate(SIDES)}
     base[:, :3] += offset
-    return _sunk(_solve_legs(robot, base, targets, 0.0)[1])
+    return _sunk(_solve_legs(robot, base, targets)[1])
 
 
 def retarget(motion: Motion, robot: Robot, t: Twin) -> Motion:

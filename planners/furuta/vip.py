@@ -239,11 +239,12 @@ def _design(robot: Robot, params: dict[str, Any]) -> _Design:
     ratio = float(params["lateral_length_ratio"])
     kick_time = float(params["kick_time"])
     first = "left"
-    return _Design(robot=robot, T=T, n=n, theta5s=math.radians(float(params["theta5s"])),
-                   swing_dwell=float(params["swing_dwell"]), turn=turn, L=L, lean=lean,
+    theta5s = math.radians(float(params["theta5s"]))
+    return _Design(robot=robot, T=T, n=n, theta5s=theta5s, swing_dwell=float(params["swing_dwell"]), turn=turn,
+                   L=L, lean=lean,
                    leans=leans, sigmas=_step_sigma(leans), models=models, coefs=coefs, lat=lat,
                    alpha={s: lat[s].alpha / math.sqrt(ratio) for s in SIDES}, kick_time=kick_time,
-                   k_kick=fl.kick_gain(coefs[first], math.radians(float(params["theta5s"])), T, kick_time) / L,
+                   k_kick=fl.kick_gain(coefs[first], theta5s, T, kick_time) / L,
                    g=models["left"].gravity,
                    sides=[first if k % 2 == 0 else other(first) for k in range(n)])
 
@@ -430,11 +431,12 @@ def _lateral_step(q_m: float, alpha: float, T: float, t: np.ndarray, first: bool
     ``q0 − q_m`` and the first step leaves it by a quintic that joins Eq. 25's
     exchange state at t = T (and the last step mirrors it).  At rest the ZMP
     is under the centre of mass, so that lean is kept within the sole:
-    ψ ≤ ``rest`` (:func:`planners.furuta.lateral_pendulum.rest_lean`).  On the papers' robots Eq. 25's apex
-    lies there; on a robot whose hips are far apart for its soles (Unitree
-    G1: the apex of a 1 s step puts the COG 43 mm inwards of an ankle with
-    30 mm of sole) the robot stands further over its foot before it lifts
-    the other.
+    ψ ≤ ``rest`` (:func:`planners.furuta.lateral_pendulum.rest_lean`).  On Mk.1,
+    Mk.2, Mk.3 and Mk.5 Eq. 25's apex lies there; Mk.4 and HOAP-1 at 0.6 s
+    stand 0.3° and 1.1° further over the foot, and a robot whose hips are far
+    apart for its soles (Unitree G1: the apex of a 1 s step puts the COG 43 mm
+    inwards of an ankle with 30 mm of sole) much further, before it lifts the
+    other foot.
     """
     phi, dphi, ddphi = la.pendulum_roll(q_m, alpha, T, t)
     if not (first or last):

@@ -67,14 +67,20 @@ def _default_step_period(robot: Robot) -> float:
     start and stop (:func:`~planners.kurazume.sway_compensation.sole_keeping_period`).
     Searched on every other slider step; the scaled default when none fits.
     """
-    k = size_factor(robot)
-    period = scaled(SHARED["step_period"], k)
-    found = sole_keeping_period(
-        np.array(period_candidates(period, span=PERIOD_SEARCH_SPAN)), com_height=stand_com_height(robot),
-        step_length=float(scaled(SHARED["step_length"], k).default),
-        double_support_ratio=float(SHARED["double_support_ratio"].default), tread=robot.tread,
-        sole=(robot.sole_length, robot.sole_width), n_steps=int(SHARED["n_steps"].default), margin=DEFAULT_MARGIN)
+    period = scaled(SHARED["step_period"], size_factor(robot))
+    found = sole_keeping_period(np.array(period_candidates(period, span=PERIOD_SEARCH_SPAN)),
+                                **_default_walk(robot), margin=DEFAULT_MARGIN)
     return float(period.default) if found is None else found
+
+
+def _default_walk(robot: Robot) -> dict[str, Any]:
+    """The default walk's settings :func:`~planners.kurazume.sway_compensation.sole_keeping_period` tries periods
+    of: the robot's standing COG height, tread and soles, the size-scaled step length, the declared steps and
+    double-support ratio."""
+    return dict(com_height=stand_com_height(robot), step_length=float(scaled(SHARED["step_length"],
+                                                                             size_factor(robot)).default),
+                double_support_ratio=float(SHARED["double_support_ratio"].default), tread=robot.tread,
+                sole=(robot.sole_length, robot.sole_width), n_steps=int(SHARED["n_steps"].default))
 
 
 @per_robot_model
@@ -87,18 +93,16 @@ def _shortest_step_period(robot: Robot) -> float:
     kept = derived_cache.load("range", "step_period", robot)      # found by an earlier process on this robot
     if kept is not None and isinstance(kept.get("min"), (int, float)):
         return float(kept["min"])
-    k = size_factor(robot)
-    p = scaled(SHARED["step_period"], k)
-    start, step, low = _default_step_period(robot), float(p.step), float(p.min)
-    kw = dict(com_height=stand_com_height(robot), step_length=float(scaled(SHARED["step_length"], k).default),
-              double_support_ratio=float(SHARED["double_support_ratio"].default), tread=robot.tread,
-              sole=(robot.sole_length, robot.sole_width), n_steps=int(SHARED["n_steps"].default), margin=0.0)
-    if sole_keeping_period(np.array([start]), **kw) is None:
-        derived_cache.store("range", "step_period", robot, {"min": low})
-        return low
-    best = start
-    while best - step >= low - 1e-9 and sole_keeping_period(np.array([round(best - step, 9)]), **kw) is not None:
-        best = round(best - step, 9)
+    p = scaled(SHARED["step_period"], size_factor(robot))
+    step, low = float(p.step), float(p.min)
+    walk = _default_walk(robot)
+    keeps = lambda period: sole_keeping_period(np.array([period]), **walk, margin=0.0) is not None  # noqa: E731
+    best = _default_step_period(robot)
+    if keeps(best):
+        while best - step >= low - 1e-9 and keeps(round(best - step, 9)):
+            best = round(best - step, 9)
+    else:
+        best = low
     derived_cache.store("range", "step_period", robot, {"min": best})
     return best
 
