@@ -113,6 +113,18 @@ def _speeds(plan: GaitPlan, robot: Robot) -> list[Curve] | None:
     return out
 
 
+def _knee_acceleration(plan: GaitPlan, robot: Robot) -> list[Curve] | None:
+    """The straight-legged walk's support-knee acceleration against the bound ``knee_acc_max`` (±): the bound
+    acts where the curve meets its lines (``Motion.info["knee_bound"]`` counts the frames)."""
+    acc = _series(plan, "knee_acceleration_rad_s2")
+    bound = plan.params.get("knee_acc_max")
+    if acc is None or bound is None:
+        return None
+    return [("knee acceleration", acc, "#138a72", None),
+            ("bound", np.full(plan.n, float(bound)), "#e11919", (6.0, 4.0)),
+            ("−bound", np.full(plan.n, -float(bound)), "#e11919", (6.0, 4.0))]
+
+
 def _margin(plan: GaitPlan, robot: Robot) -> list[Curve]:
     m = margin_of(plan, robot)
     return [("ZMP margin", 1000.0 * m, "#8232be", None), ("edge", np.zeros(plan.n), "#e11919", (6.0, 4.0))]
@@ -144,6 +156,7 @@ CHARTS: tuple[ChartSpec, ...] = (
     ChartSpec("ksi", "Knee Stretch / Torque Index KSI, KTI",
               _named(("ksi", "KSI", "#2a6fdb", 1.0), ("kti", "KTI", "#eb8714", 1.0)),
               _named_pinned(("ksi", "pinned KSI", 1.0))),
+    ChartSpec("knee_acc", "Support-knee angular acceleration [rad/s²] against the bound", _knee_acceleration),
     ChartSpec("torque", "Support-knee torque [N·m]",
               _named(("knee_torque_Nm", "knee torque", "#b0306a", 1.0)),
               _named_pinned(("knee_torque_Nm", "pinned torque", 1.0))),

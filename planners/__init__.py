@@ -69,6 +69,8 @@ PAPER_MAP: dict[str, str] = {
     "Kurazume Eq. 17": _R + "indices.knee_stretch_index",
     "Kurazume Eq. 18": _R + "indices.knee_torque_index",
     "Kurazume Eq. 19": _K + "rectification.smooth_toward",
+    "Kurazume Eq. 19 (on the support knee)": _K + "stance_knee.smooth_free",
+    "Kurazume Sec. IV (height control)": _K + "height_control.StretchControl",
     "Kurazume Eq. 20": _K + "waist_height.knee_bound_heights",
     "Kurazume Eq. 21": _K + "waist_height.reach_heights",
     "Kurazume Eqs. 20-21 (IK)": _R + "ik.leg_ik",
@@ -87,6 +89,8 @@ PAPER_MAP: dict[str, str] = {
     "Both papers' numbers beside ours (fidelity.md)": _FIG + "fidelity.measure",
     # Furuta et al., the ESYS humanoids Mk.1-Mk.5, strategies I-IV
     "Furuta Eq. 2": _F + "five_link.mass_matrix",
+    "Furuta Eqs. 3-4": _R + "constrained_dynamics.constrained_acceleration",
+    "Furuta Eq. 5": _R + "constrained_dynamics.impact",
     "Furuta Eqs. 10-11": _F + "five_link.constrained_configuration",
     "Furuta Eq. 11": _F + "five_link.swing_flexion",
     "Furuta Eqs. 12-14": _F + "five_link.eq13",
@@ -137,11 +141,13 @@ def all_planners() -> list[Planner]:
 
 
 def _check_planner_defaults(robot: Robot) -> None:
-    """A robot.toml ``[defaults.<name>]`` table must name a planner (a misspelt one would be silently unused)."""
-    unknown = sorted(set(getattr(robot, "planner_defaults", {})) - set(PLANNER_MODULES))
-    if unknown:
-        raise ParamError(f"{robot.toml_path}: key 'defaults.{unknown[0]}': no planner is called '{unknown[0]}'; "
-                         f"planners: {', '.join(PLANNER_MODULES)}")
+    """A robot.toml ``[defaults.<name>]`` or ``[paper.<name>]`` table must name a planner (a misspelt one would be
+    silently unused)."""
+    for table, attr in (("defaults", "planner_defaults"), ("paper", "paper_defaults")):
+        unknown = sorted(set(getattr(robot, attr, {})) - set(PLANNER_MODULES))
+        if unknown:
+            raise ParamError(f"{robot.toml_path}: key '{table}.{unknown[0]}': no planner is called "
+                             f"'{unknown[0]}'; planners: {', '.join(PLANNER_MODULES)}")
 
 
 def plan(robot: Robot | str, planner: str | Planner, values: Mapping[str, Any] | None = None, *,

@@ -68,9 +68,12 @@ class Robot:
     ``defaults`` the ``[defaults]`` table: parameter defaults of this robot
     ({name: number or choice}) that the planners use where the user sets none;
     ``planner_defaults`` its ``[defaults.<planner>]`` sub-tables ({planner: {name:
-    number or choice}}), one planner's defaults, which take precedence over ``defaults``;
-    ``hold`` the ``[hold]`` table: joints outside the legs and the angle [rad]
-    the planners hold them at (0 for the others, :attr:`hold_q`); ``limits``
+    number or choice}}), one planner's defaults, which take precedence over the others
+    (the shipped robots' are findings of the physics check); ``paper_defaults`` the
+    ``[paper.<planner>]`` tables: the walking settings a paper gives for this robot and
+    planner, its defaults after ``defaults`` and before ``planner_defaults``; ``hold``
+    the ``[hold]`` table: joints outside the legs and the angle [rad] the planners hold them at
+    (0 for the others, :attr:`hold_q`); ``limits``
     the ``[limits]`` table (``step_length_max_m``), checked by the planners' evaluation; ``root_rotation``
     the ``[root] rpy``: the URDF root link's orientation (3, 3) in the walking frame that ``model``'s root
     joint carries (``robots.urdf_model``; a viewer of the URDF poses its root link at base · root_rotation).
@@ -92,6 +95,7 @@ class Robot:
     servo_stiffness: dict[str, float] = field(default_factory=dict)
     defaults: dict[str, float | str] = field(default_factory=dict)
     planner_defaults: dict[str, dict[str, float | str]] = field(default_factory=dict)
+    paper_defaults: dict[str, dict[str, float | str]] = field(default_factory=dict)
     hold: dict[str, float] = field(default_factory=dict)
     limits: dict[str, float] = field(default_factory=dict)
     root_rotation: np.ndarray = field(default_factory=lambda: np.eye(3), repr=False, compare=False)
@@ -234,6 +238,7 @@ def _build(folder: Path) -> Robot:
     servos = _servos(toml_path, data, set(joint_names))
     stiffness = _servo_stiffness(toml_path, data)
     defaults, planner_defaults = _defaults(toml_path, data)
+    paper_defaults = _paper_defaults(toml_path, data)
     hold = _hold(toml_path, data, model, joint_names, legs)
     limits = _limits(toml_path, data)
     name = data.get("name", folder.name)
@@ -244,8 +249,8 @@ def _build(folder: Path) -> Robot:
         name=name, folder=folder, toml_path=toml_path, urdf_path=urdf_path, model=model,
         joint_names=joint_names, legs=legs, sole_length=sole_length, sole_width=sole_width,
         stand_com_height=com_height, servos=servos, info=dict(info), locked_joints=locked,
-        servo_stiffness=stiffness, defaults=defaults, planner_defaults=planner_defaults, hold=hold, limits=limits,
-        root_rotation=root_rot,
+        servo_stiffness=stiffness, defaults=defaults, planner_defaults=planner_defaults,
+        paper_defaults=paper_defaults, hold=hold, limits=limits, root_rotation=root_rot,
     )
 
 
@@ -437,6 +442,18 @@ def _defaults(path: Path, data: dict[str, Any]) -> tuple[dict[str, float | str],
                              for name, value in sub.items()}
                    for planner, sub in table.items() if isinstance(sub, dict)}
     return flat, per_planner
+
+
+def _paper_defaults(path: Path, data: dict[str, Any]) -> dict[str, dict[str, float | str]]:
+    """The optional ``[paper.<planner>]`` tables: a paper's walking settings for this robot, one table per
+    planner (name → a finite number or a choice name; names and ranges are checked by the planners)."""
+    table = _table(path, data, "paper", required=False)
+    flat = [name for name, value in table.items() if not isinstance(value, dict)]
+    if flat:
+        raise RobotError(f"a paper's setting belongs to a planner: move '{flat[0]}' into a [paper.<planner>] "
+                         f"table", path=path, key=f"paper.{flat[0]}")
+    return {planner: {name: _default_value(path, f"paper.{planner}.{name}", value) for name, value in sub.items()}
+            for planner, sub in table.items()}
 
 
 def _default_value(path: Path, key: str, value: Any) -> float | str:

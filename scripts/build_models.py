@@ -191,6 +191,10 @@ def toml_text(model: RobotModel, com_height: float | None) -> str:
         out += ["[limits]", "# walking limits the papers report (a plan beyond them warns)"]
         out += [f"{k} = {_toml_value(v)}" for k, v in spec.limits.items()]
         out.append("")
+    for planner, (values, why) in spec.paper_defaults.items():
+        out += [f"[paper.{planner}]", *_comment(why)]
+        out += [f"{k} = {_toml_value(v)}" for k, v in values.items()]
+        out.append("")
     for planner, (values, why) in spec.planner_defaults.items():
         out += [f"[defaults.{planner}]", *_comment(why)]
         out += [f"{k} = {_toml_value(v)}" for k, v in values.items()]

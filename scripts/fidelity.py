@@ -184,7 +184,13 @@ ROWS: tuple[Reproduction, ...] = (
                  lambda s: s.kurazume["sway"].metrics["knee_angle_max_deg"], "°", "110–130°",
                  lambda v: 110.0 <= v <= 130.0),
     Reproduction(f"{K} Fig. 11", "straight-legged: support knee, the smaller of the two single supports' largest",
-                 "about 180°, twice per cycle", _knee_straight, "°", "≥ 177°", lambda v: v >= 177.0),
+                 "about 180°, twice per cycle", _knee_straight, "°", "≥ 179.5°", lambda v: v >= 179.5),
+    Reproduction(f"{K} Sec. IV", "straight-legged: the support knee's largest angular acceleration",
+                 "limited to 500 rad/s²", lambda s: s.kurazume["straight"].info["knee_bound"]["largest_rad_s2"],
+                 "rad/s²", "≤ 500 rad/s²", lambda v: v <= 500.0, 0),
+    Reproduction(f"{K} Sec. V", "straight-legged: iterations until the ZMP error and the waist height settle",
+                 "100 iterations run", lambda s: float(s.kurazume["straight"].metrics["iterations_run"]), "",
+                 "< 100", lambda v: v < 100, 0),
     Reproduction(f"{K} Fig. 10", "straight-legged: the waist's up-and-down motion over a cycle",
                  "periodic up-and-down (conventional: level)", _waist_swing, "mm", "> 1 mm", lambda v: v > 1.0),
     Reproduction(f"{K} Fig. 12", "ZMP error after / without the convergent calculation",
@@ -240,7 +246,10 @@ def fidelity_markdown(measured: list[tuple[Reproduction, float]], *, dt: float) 
               "- Kurazume Table I's absolute joules: ours come from an estimated actuator model (HOAP-1's motors "
               "are not published); the Metrics panel and the summary show both.",
               "- Furuta Fig. 26's sole→toe transition at 0.45 s of Mk.4's single support: the paper does not give "
-              "that walk's period; at Mk.4's default 0.5 s per step ours comes at 0.28 s."]
+              "that walk's period; at Mk.4's default 0.5 s per step ours comes at 0.28 s.",
+              "- Kurazume Sec. IV's knee acceleration bound at work: with Eq. 19's smoothness on the support knee "
+              "(planners/kurazume/stance_knee.py) the knee stays under the 500 rad/s² bound, which therefore does "
+              "not act at the paper's settings; it acts from about 90 rad/s² down (tests/test_straight.py)."]
     return "\n".join(lines) + "\n"
 
 

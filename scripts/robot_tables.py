@@ -179,6 +179,8 @@ class RobotSpec:
     # robot.toml [defaults.<planner>]: settings that walk in MuJoCo where the paper's setting falls
     # (found by `python scripts/physics_defaults.py`; each entry says what fell and what walks)
     planner_defaults: dict[str, tuple[dict[str, float | str], str]] = field(default_factory=dict)
+    # robot.toml [paper.<planner>]: the walking settings a paper gives for this robot (its defaults), with the source
+    paper_defaults: dict[str, tuple[dict[str, float | str], str]] = field(default_factory=dict)
 
 
 def box(name: str, kind: str, size: tuple[float, float, float], xyz: tuple[float, float, float],
@@ -248,6 +250,10 @@ MK2 = RobotSpec(
                     "at 0.6 s per step the left knee saturates at 4.4 s and Mk.2 falls at 5.0 s (its hip rolls are "
                     "at their torque cap in every walk, and a longer single support gives them longer to sag); "
                     "at 0.55 s it walks 0.95 of the distance at worst"),
+        "straight": ({"knee_control": "margin"},
+                     "with the stretched support knee Mk.2 covers 0.90 of the distance from a 50 Hz table, its trunk "
+                     "tilting 13-25 deg (its hip rolls are at their torque cap); with the knee kept 2 deg from "
+                     "straight it walks the whole distance (1.05 of it, 8 steps at 50 and 100 Hz)"),
         "double-support": ({"final_state": "54mm"},
                            "with Table 3's 34 mm row Mk.2 covers 0.86 of the distance from a 50 Hz table; the "
                            "54 mm row walks 0.97 of it (Mk.2 is marginal on its servos: double-support ratios "
@@ -286,7 +292,14 @@ MK2 = RobotSpec(
     sole=(0.090, 0.060),
 )
 
+_TABLE3 = "Furuta et al. Table 3 and Fig. 20: Mk.3 walks at 0.6 s per step"
+_MK5_WALK = "Furuta et al. Sec. 2: Mk.5 walks with a 0.7 s period and 50 mm steps"
+_HOAP1_WALK = ("Kurazume et al. Sec. V: a 4 s walking cycle (2 s per step) and 100 iterations of the convergent "
+               "calculation, from the conventional pattern's low waist (Fig. 8: COG 0.243 m, the hip-ankle distance "
+               "0.85 of the stretched leg)")
+
 MK3 = RobotSpec(
+    paper_defaults={planner: ({"step_period": 0.6}, _TABLE3) for planner in ("vip", "final-states", "double-support")},
     planner_defaults={
         "final-states": ({"final_state": "54mm"},
                          "Table 3's 34 mm row covers 0.80 of the distance from a 50 Hz table (the swing sole travels "
@@ -343,11 +356,19 @@ MK4 = RobotSpec(
 )
 
 MK5 = RobotSpec(
+    # the walk of Sec. 2 is strategy I's; strategies II and III solve their final states for its 50 mm steps,
+    # and all four walk it in MuJoCo (0.96-0.99 of the distance)
     planner_defaults={
-        "vip": ({"step_period": 0.7, "step_length": 0.05},
-                "the paper's Mk.5 walk (Sec. 2: a 0.7 s period and 50 mm steps, strategy I) walks 0.98 of its "
-                "distance at the paper's swing timing; at 0.6 s and 40 mm the swing sole scuffs (0.66-0.82 of "
-                "it), as on Mk.1 and Mk.4"),
+        "double-support": ({"double_support_ratio": 0.25},
+                           "at the paper's 0.7 s and 50 mm the double support the search finds clean (0.16 of the "
+                           "step) tips Mk.5 over its right sole's outer edge at 5.7 s from a 50 Hz table; Mk.3's 0.25 "
+                           "walks 0.99 of the distance"),
+    },
+    paper_defaults={
+        "vip": ({"step_period": 0.7, "step_length": 0.05}, _MK5_WALK + " (strategy I)"),
+        "final-states": ({"step_period": 0.7, "step_length": 0.05, "final_state": "step_length"}, _MK5_WALK),
+        "double-support": ({"step_period": 0.7, "step_length": 0.05, "final_state": "step_length"}, _MK5_WALK),
+        "multiphase": ({"step_period": 0.7, "step_length": 0.05}, _MK5_WALK),
     },
     # Furuta et al. Sec. 2: Mk.5 "walks with a 0.7 s period and a 50 mm maximum step"
     limits={"step_length_max_m": 0.05},
@@ -375,6 +396,8 @@ MK5 = RobotSpec(
 # HOAP-1 joints are DC motors with reduction gears; the model's actuator boxes carry the
 # joint-module masses.  The servo map stands for a rebuild with bus servos.
 HOAP1 = RobotSpec(
+    paper_defaults={planner: ({"step_period": 2.0, "com_height": 0.243, "iterations": 100}, _HOAP1_WALK)
+                    for planner in ("sway", "straight")},
     planner_defaults={
         "final-states": ({"lateral_lean": 9.5, "lateral_rate": 78.0},
                          "Table 2's Mk.3 lateral states (12.5 deg, 109 deg/s) rock HOAP-1 over its left sole's outer "

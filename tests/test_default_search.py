@@ -28,8 +28,26 @@ def test_the_shipped_robots_keep_the_papers_settings(name):
         paper = next(iter(candidates(robot, spec.params)))
         got = resolve(spec.params, {}, robot=robot, planner=planner)
         searched = [k for k in paper if k not in robot_set_defaults(robot, planner)]   # not set by the robot.toml
-        assert {k: got[k] for k in searched} == {k: paper[k] for k in searched}, planner
-        assert clean_margin(robot, plan(robot, planner)) >= 0.0, planner
+        if planner not in robot.paper_defaults:        # (a robot's own paper walk is searched around, see below)
+            assert {k: got[k] for k in searched} == {k: paper[k] for k in searched}, planner
+        p = plan(robot, planner)
+        if planner in robot.planner_defaults:         # a physics finding: inside the soles, the margin aside
+            assert p.metrics["zmp_margin_min_m"] > 0.0, planner
+        else:
+            assert clean_margin(robot, p) >= 0.0, planner
+
+
+def test_a_robots_own_paper_walk_keeps_the_searched_rest_clean():
+    """Mk.5's own walk (Furuta Sec. 2: 0.7 s, 50 mm) is every Furuta planner's default on Mk.5, and what the
+    paper leaves to the search there plans inside the support polygon.  (Strategy III's double support is a
+    physics finding: the search's 0.16 of the step falls in MuJoCo, Mk.3's 0.25 walks; robot.toml.)"""
+    robot = load_robot("mk5")
+    for planner in CANDIDATES:
+        got = resolve(get_planner(planner).params, {}, robot=robot, planner=planner)
+        assert (got["step_period"], got["step_length"]) == (0.7, 0.05), planner
+        assert plan(robot, planner).metrics["zmp_margin_min_m"] > 0.0, planner
+    got = resolve(get_planner("double-support").params, {}, robot=robot, planner="double-support")
+    assert got["double_support_ratio"] == pytest.approx(0.25) and got["final_state"] == "step_length"
 
 
 def test_the_first_clean_candidate_wins_and_the_nearest_when_none_is_clean():

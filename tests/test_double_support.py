@@ -77,11 +77,18 @@ def test_virtual_pendulum_closed_forms():
     assert dsp.virtual_pendulum(0.0, 0.1, 40.0, c, np.array([0.15]))[1][0] == pytest.approx(0.25)
 
 
-def test_mk5_walks():
-    p = plan("mk5", "double-support", {"step_period": 0.7})
+def test_mk5_walks_its_papers_steps():
+    """Mk.5's defaults are its paper walk (0.7 s, 50 mm): the final state is solved for the 50 mm step, which the
+    plan walks without a landing note; a Table 3 row instead says how its angles were changed to land."""
+    p = plan("mk5", "double-support")
+    assert (p.params["step_period"], p.params["step_length"], p.params["final_state"]) == (0.7, 0.05, "step_length")
     assert np.all(np.isfinite(p.q))
     assert p.series["zmp_margin_m"][p.support != "double"].min() > 0
-    assert [w.split(":")[0] for w in p.warnings] == [f"final state {p.params['final_state']}"]   # the landing note
+    assert not p.warnings
+    steady = [s["step_length_m"] for s in p.info["steps"][1:-1]] if "steps" in p.info else []
+    assert steady and np.allclose(steady, 0.05, atol=1e-3)
+    row = plan("mk5", "double-support", {"final_state": "34mm"})
+    assert [w.split(":")[0] for w in row.warnings] == ["final state 34mm"]          # the landing note
 
 
 def test_bad_input(mk3):

@@ -196,7 +196,33 @@ def test_a_planners_own_robot_toml_defaults_take_precedence_for_that_planner_onl
     vip = resolve(get_planner("vip").params, {}, robot=robot, planner="vip")
     assert (vip["step_period"], vip["lateral_length_ratio"]) == (0.7, 1.5)
     assert resolve(get_planner("vip").params, {"step_period": 0.9}, robot=robot, planner="vip")["step_period"] == 0.9
-    assert resolve(get_planner("final-states").params, {}, robot=robot, planner="final-states")["step_period"] == 0.8
+    assert resolve(get_planner("multiphase").params, {}, robot=robot, planner="multiphase")["step_period"] == 0.8
+
+
+def test_a_papers_setting_comes_after_defaults_and_before_a_planners_findings(tmp_path):
+    """``[paper.<planner>]`` (a paper's walking settings for the robot) takes precedence over ``[defaults]`` and
+    gives way to ``[defaults.<planner>]``; a flat value in ``[paper]`` is an error naming the key."""
+    import shutil
+
+    from gait_designer.planners import get_planner
+    from gait_designer.planners.common.params import resolve
+    from gait_designer.robots import load_robot
+    from gait_designer.robots.errors import RobotError
+
+    folder = tmp_path / "bot"
+    shutil.copytree(load_robot("mk3").folder, folder)
+    toml = folder / "robot.toml"
+    text = toml.read_text()
+    toml.write_text(text + "\n[defaults]\nstep_period = 0.8\n\n[paper.multiphase]\nstep_period = 0.7\n"
+                    "step_length = 0.05\n\n[defaults.multiphase]\nstep_length = 0.045\n")
+    robot = load_robot(folder)
+    assert robot.paper_defaults["multiphase"] == {"step_period": 0.7, "step_length": 0.05}
+    got = resolve(get_planner("multiphase").params, {}, robot=robot, planner="multiphase")
+    assert (got["step_period"], got["step_length"]) == (0.7, 0.045)
+    assert load_robot("mk3").paper_defaults["final-states"] == {"step_period": 0.6}   # Table 3's 0.6 s
+    toml.write_text(text + "\n[paper]\nstep_period = 0.7\n")
+    with pytest.raises(RobotError, match="paper.step_period"):
+        load_robot(folder)
 
 
 @pytest.mark.parametrize(("block", "key", "words"), [

@@ -73,20 +73,55 @@ def test_fig10_waist_moves_up_and_down_periodically(paper):
     assert np.abs(step_a - step_b).max() < 0.3 * np.ptp(z[c])          # one step repeats the other
     # obtained gradually by the convergent calculation: the waist rises over the iterations
     # and the oscillation grows out of the constant height of the first iterate
-    means = [heights[i][c].mean() for i in (1, 5, 20, 100)]
+    last = max(heights)
+    means = [heights[i][c].mean() for i in (1, 5, 20, last)]
     assert np.all(np.diff(means) > 0)
-    assert np.ptp(heights[1][c]) < np.ptp(heights[100][c])
+    assert np.ptp(heights[1][c]) < np.ptp(heights[last][c])
 
 
-def test_fig11_support_knee_reaches_about_180_degrees_twice_per_cycle(paper):
+def _single_supports(p, window):
+    single = window & (p.support != "double")
+    return np.split(np.flatnonzero(single), np.flatnonzero(np.diff(np.flatnonzero(single)) > 1) + 1)
+
+
+def test_fig11_support_knee_stretches_twice_per_cycle(paper):
+    """Fig. 11: the support knee reaches the stretched knee of Eq. 21 in both single supports of the cycle."""
     _, sway, straight, _ = paper
-    c = _cycle(straight)
-    single = c & (straight.support != "double")
-    phases = np.split(np.flatnonzero(single), np.flatnonzero(np.diff(np.flatnonzero(single)) > 1) + 1)
+    phases = _single_supports(straight, _cycle(straight))
     assert len(phases) == 2
     for idx in phases:
-        assert straight.series["knee_angle_deg"][idx].max() >= 177.0
+        assert straight.series["knee_angle_deg"][idx].max() >= 179.5
         assert sway.series["knee_angle_deg"][idx].max() < 160.0
+    every = _single_supports(straight, np.ones(straight.n, dtype=bool))   # and in every single support of the walk
+    assert min(straight.series["knee_angle_deg"][idx].max() for idx in every) >= 179.5
+
+
+def test_straight_converges_with_the_zmp_and_the_waist_height_settled(paper):
+    """``converged``: the horizontal rectification and the waist height's change per iteration are both below
+    the tolerance; the multi-body ZMP error of the last iterations no longer moves."""
+    _, _, straight, heights = paper
+    assert straight.metrics["converged"] is True and straight.metrics["iterations_run"] < 100
+    last = max(heights)
+    assert np.abs(heights[last] - heights[last - 1]).max() < straight.params["tolerance"] * 2
+    assert straight.metrics["zmp_error_max_m"] < 1e-3
+
+
+def test_the_knee_acceleration_is_reported_against_the_bound_and_a_binding_bound_holds():
+    """The series ``knee_acceleration_rad_s2`` and ``info["knee_bound"]`` show the support knee's angular
+    acceleration against ``knee_acc_max``; at the paper's 500 rad/s² the knee stays well under it, and a bound
+    that binds limits it (within 10 %) while the knee still stretches in every single support."""
+    robot = load_robot("hoap1")
+    common = dict(n_steps=4, step_period=2.0, sway_width=_sway_width(robot), dt=0.02, com_height=_low_waist(robot))
+    free = plan(robot, "straight", dict(common, knee_acc_max=500.0))
+    acc = free.series["knee_acceleration_rad_s2"]
+    assert free.info["knee_bound"]["largest_rad_s2"] == pytest.approx(np.abs(acc).max())
+    assert np.abs(acc).max() < 500.0 and free.info["height_control"]["bounded"] == 0
+    peak = free.info["knee_bound"]["largest_rad_s2"]
+    tight = plan(robot, "straight", dict(common, knee_acc_max=round(0.6 * peak)))
+    assert tight.info["height_control"]["bounded"] > 0 and tight.series["knee_bound_active"].any()
+    assert np.abs(tight.series["knee_acceleration_rad_s2"]).max() <= 1.1 * round(0.6 * peak)
+    for idx in _single_supports(tight, np.ones(tight.n, dtype=bool)):
+        assert tight.series["knee_angle_deg"][idx].max() >= 179.5
 
 
 def test_fig12_convergent_calculation_reduces_the_zmp_error_despite_the_height_changes(paper):
@@ -230,9 +265,17 @@ def test_reach_heights_bring_every_hip_within_reach():
     fs = start.footsteps
     base = start.state.base.copy()
     base[:, 2] += reach_heights(robot, base, fs.feet, fs.support)
+    from gait_designer.planners.kurazume.waist_height import (
+        SINGLE_KNEE_MIN_DEG,
+        STANCE_KNEE_MIN_DEG,
+        SWING_KNEE_MIN_DEG,
+    )
+
     for side in SIDES:
         hip, ankle = leg_points(robot, side, base, fs.feet[side])
-        assert np.all(np.linalg.norm(hip - ankle, axis=1) <= leg_distance(robot, side, np.radians(2.0)) + 1e-9)
+        margin = np.where(fs.support == "double", STANCE_KNEE_MIN_DEG,
+                          np.where(fs.support == side, SINGLE_KNEE_MIN_DEG, SWING_KNEE_MIN_DEG))
+        assert np.all(np.linalg.norm(hip - ankle, axis=1) <= leg_distance(robot, side, np.radians(margin)) + 1e-9)
 
 
 @pytest.fixture(scope="module")
@@ -278,3 +321,53 @@ def test_a_bounded_leg_solve_reports_what_it_still_misses(mk1_start):
     for bad in (0, 2.5, True):
         with pytest.raises(KinematicsError):
             leg_ik(*args, max_iter=bad)
+
+
+def test_flexion_of_distance_inverts_the_cosine_rule_and_mirrors_beyond_the_leg():
+    from gait_designer.planners.kurazume.stance_knee import flexion_of_distance
+
+    robot = load_robot("hoap1")
+    f = np.radians(np.linspace(0.0, 120.0, 25))
+    d = leg_distance(robot, "left", f)
+    assert np.abs(flexion_of_distance(robot, "left", d) - f).max() < 1e-7
+    beyond = flexion_of_distance(robot, "left", d[0] + np.array([1e-4, 4e-4]), signed=True)
+    assert np.all(beyond < 0) and beyond[1] == pytest.approx(2 * beyond[0])       # the mirrored square root
+    assert np.all(flexion_of_distance(robot, "left", d[0] + np.array([1e-4, 4e-4])) == 0.0)
+
+
+def test_soft_stretch_is_a_c1_max_with_zero():
+    from gait_designer.planners.kurazume.stance_knee import soft_stretch
+
+    w = np.radians(2.0)
+    x = np.linspace(-3 * w, 3 * w, 6001)
+    y = soft_stretch(x, w)
+    assert np.all(y >= np.maximum(x, 0.0) - 1e-15) and np.all(y[x <= -w] == 0) and np.all(y[x >= w] == x[x >= w])
+    slope = np.diff(y) / np.diff(x)
+    assert np.abs(np.diff(slope)).max() < 2e-3                       # no corner: the slope changes gradually
+
+
+def test_double_supports_join_the_single_supports_smoothly():
+    from gait_designer.planners.kurazume.stance_knee import join_double_supports
+
+    t = np.linspace(0.0, 1.0, 101)
+    z = 0.2 + 0.01 * np.sin(6 * t)
+    fixed = (t < 0.3) | (t > 0.6)
+    out = join_double_supports(np.where(fixed, z, 0.0), fixed)
+    assert np.array_equal(out[fixed], z[fixed])                     # the single supports' heights stay
+    d2 = out[2:] - 2 * out[1:-1] + out[:-2]
+    assert np.abs(d2).max() < 2 * np.abs(z[2:] - 2 * z[1:-1] + z[:-2]).max()   # no step, no kink at the joins
+    # the smoothest curve: any other curve through the same fixed samples has a larger Σ (D² z)²
+    other = out + np.where(fixed, 0.0, 1e-4 * np.sin(np.pi * (t - 0.3) / 0.3))
+    assert (np.diff(other, 2) ** 2).sum() > (d2 ** 2).sum()
+
+
+def test_eq19_on_the_knee_with_free_ends_solves_its_normal_equations():
+    from gait_designer.planners.kurazume.stance_knee import smooth_free
+
+    rng = np.random.default_rng(3)
+    target, x, k = rng.normal(size=40), rng.normal(size=40), 7.0
+    e = smooth_free(target, k, x)
+    D = np.zeros((38, 40))
+    for i in range(38):
+        D[i, i:i + 3] = (1.0, -2.0, 1.0)
+    assert np.abs(e - target + 0.25 * k * D.T @ D @ (e + x)).max() < 1e-12

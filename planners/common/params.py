@@ -150,7 +150,8 @@ def resolve(specs: Sequence[Param], values: Mapping[str, Any] | None = None, *, 
 
     A parameter the user does not set takes the robot's ``[defaults.<planner>]``
     value (``Robot.planner_defaults``, from its robot.toml) when it has one,
-    else its ``[defaults]`` value (``Robot.defaults``), else
+    else its ``[paper.<planner>]`` value (``Robot.paper_defaults``: a paper's
+    setting for this robot), else its ``[defaults]`` value (``Robot.defaults``), else
     :meth:`Param.followed` of the other values where it follows them, else
     :meth:`Param.default_for`.  A ``[defaults]`` value that names a parameter
     this planner does not have is ignored (it is meant for another planner);
@@ -165,15 +166,7 @@ def resolve(specs: Sequence[Param], values: Mapping[str, Any] | None = None, *, 
     if unknown:
         where = f" of planner '{planner}'" if planner else ""
         raise ParamError(f"unknown parameter '{unknown[0]}'{where}; known: {', '.join(by_name)}")
-    origin: dict[str, str] = {}
-    own = canonical(specs, (getattr(robot, "planner_defaults", None) or {}).get(planner, {}), planner=planner,
-                    origin=origin)
-    stray = sorted(set(own) - set(by_name))
-    if stray:
-        where = getattr(robot, "toml_path", "robot.toml")
-        raise ParamError(f"{where}: key 'defaults.{planner}.{stray[0]}': planner '{planner}' has no parameter "
-                         f"'{stray[0]}'; remove it, or move it to [defaults] if another planner has it "
-                         f"(known: {', '.join(by_name)})")
+    own, own_key = _planner_tables(specs, robot, planner, by_name)
     shared_origin: dict[str, str] = {}
     robot_defaults = canonical(specs, getattr(robot, "defaults", None) or {}, planner=planner, origin=shared_origin)
     out: dict[str, float | int | str] = {}
@@ -181,8 +174,7 @@ def resolve(specs: Sequence[Param], values: Mapping[str, Any] | None = None, *, 
         if p.name in values:
             out[p.name] = p.coerce(values[p.name], planner=planner)
         elif p.name in own:
-            out[p.name] = _robot_default(p, robot, own[p.name], planner,
-                                         key=f"defaults.{planner}.{origin.get(p.name, p.name)}")
+            out[p.name] = _robot_default(p, robot, own[p.name], planner, key=own_key[p.name])
         elif p.name in robot_defaults:
             out[p.name] = _robot_default(p, robot, robot_defaults[p.name], planner,
                                          key=f"defaults.{shared_origin.get(p.name, p.name)}")
@@ -196,6 +188,27 @@ def resolve(specs: Sequence[Param], values: Mapping[str, Any] | None = None, *, 
             except (ArithmeticError, ValueError):   # values the follow cannot take: the robot's default stands
                 pass
     return out
+
+
+def _planner_tables(specs: Sequence[Param], robot: Robot | None, planner: str, by_name: Mapping[str, Param]
+                    ) -> tuple[dict[str, Any], dict[str, str]]:
+    """The robot.toml's ``[paper.<planner>]`` updated by its ``[defaults.<planner>]`` ({name: value}), and the
+    robot.toml key each value came from; a name the planner does not have is a :class:`ParamError`."""
+    own: dict[str, Any] = {}
+    keys: dict[str, str] = {}
+    for table, attr in (("paper", "paper_defaults"), ("defaults", "planner_defaults")):
+        origin: dict[str, str] = {}
+        values = canonical(specs, (getattr(robot, attr, None) or {}).get(planner, {}), planner=planner,
+                           origin=origin)
+        stray = sorted(set(values) - set(by_name))
+        if stray:
+            where = getattr(robot, "toml_path", "robot.toml")
+            raise ParamError(f"{where}: key '{table}.{planner}.{stray[0]}': planner '{planner}' has no parameter "
+                             f"'{stray[0]}'; remove it, or move it to [defaults] if another planner has it "
+                             f"(known: {', '.join(by_name)})")
+        own.update(values)
+        keys.update({name: f"{table}.{planner}.{origin.get(name, name)}" for name in values})
+    return own, keys
 
 
 def canonical(specs: Sequence[Param], values: Mapping[str, Any], *, planner: str = "",
@@ -223,9 +236,11 @@ def param_named(specs: Sequence[Param], key: str) -> Param | None:
 
 
 def robot_set_defaults(robot: Robot | None, planner: str, specs: Sequence[Param] = ()) -> dict[str, float | str]:
-    """The defaults ``robot``'s robot.toml sets for ``planner``: ``[defaults]`` updated by ``[defaults.<planner>]``
-    (older parameter names of ``specs`` read as their current ones, :func:`canonical`)."""
+    """The defaults ``robot``'s robot.toml sets for ``planner``: ``[defaults]`` updated by ``[paper.<planner>]``,
+    then by ``[defaults.<planner>]`` (older parameter names of ``specs`` read as their current ones,
+    :func:`canonical`)."""
     return {**canonical(specs, getattr(robot, "defaults", None) or {}),
+            **canonical(specs, (getattr(robot, "paper_defaults", None) or {}).get(planner, {})),
             **canonical(specs, (getattr(robot, "planner_defaults", None) or {}).get(planner, {}))}
 
 

@@ -80,6 +80,7 @@ from gait_designer.planners.furuta import lateral_pendulum as la
 from gait_designer.planners.furuta.double_support_pendulum import DoubleSupport, DoubleSupportPlan, WarmStart
 from gait_designer.planners.furuta.final_state_steps import (
     STEP_CHOICE,
+    default_step_length,
     relabel,
     stance,
     steady_landing,
@@ -190,6 +191,7 @@ class _Design:
     lever: float
     sides: list[str]
     landing_note: str | None = None
+    step_note: str | None = None
 
     @property
     def apex(self) -> float:
@@ -207,7 +209,8 @@ def _design(robot: Robot, params: dict[str, Any]) -> _Design:
     require_hip_yaw(robot, turn)
     legs = {s: leg_layout(robot, s) for s in SIDES}
     steady = steady_landing(legs["left"], legs["right"], str(params["final_state"]),
-                            step_length=float(params["step_length"]), rate_scale=size_scale("rate", size_factor(robot)))
+                            step_length=float(params["step_length"]), rate_scale=size_scale("rate", size_factor(robot)),
+                            step_default=default_step_length(robot, PARAMS, "double-support"))
     rate_row = steady.rate_row
     bend = math.radians(float(params["knee_bend"]))
     theta_f, S_row = crouched_landing(legs["left"], legs["right"], steady.theta_f, bend)
@@ -227,7 +230,7 @@ def _design(robot: Robot, params: dict[str, Any]) -> _Design:
                    psi_mid=psi_mid, a_lat=lat.alpha, qm=lat.q_m, swing_h=float(params["swing_height"]), tread=tread,
                    half_width=0.5 * (tread + robot.sole_width), lever=float(hip_distance(lay, bend)),
                    sides=["left" if k % 2 == 0 else "right" for k in range(n)],
-                   landing_note=steady.note)
+                   landing_note=steady.note, step_note=steady.step_note)
 
 
 def _single_support(d: _Design, k: int, ii: np.ndarray, tau: np.ndarray, state: tuple[float, ...] | None,
@@ -294,7 +297,7 @@ def run(robot: Robot, params: dict[str, Any], ctx: PlanContext) -> Motion:
     log = FootLog(robot)
     joints = WalkJoints(robot)
     ds_info: list[dict[str, Any]] = []
-    warnings: list[str] = [d.landing_note] if d.landing_note else []
+    warnings: list[str] = [n for n in (d.landing_note, d.step_note) if n]
     steps_info: list[dict[str, Any]] = []
     state = None          # (θ1, θ2, θ̇1, θ̇2, φ1, φ̇1) of the support leg at the start of a single support
     priors: list[WarmStart] = []   # each double support's (ω², pivot) and Jacobian, to start the next of its kind from

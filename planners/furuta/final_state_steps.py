@@ -19,14 +19,18 @@ Angles [rad] (Table 3: deg), rates [rad/s], lengths [m], times [s].
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from gait_designer.planners.common.default_search import scaled_param
+from gait_designer.planners.common.params import Param, robot_set_defaults
 from gait_designer.planners.common.polynomials import cubic
 from gait_designer.planners.errors import ParamError
 from gait_designer.planners.furuta import five_link as fl
 from gait_designer.planners.furuta.leg_geometry import LegLayout, other, side_sign, turn_leg
+from gait_designer.robots import Robot
 
 #: Table 3 (deg, deg/s): step length [mm] → (θ_f, θ̇_f), the paper's convention.
 TABLE3: dict[str, tuple[tuple[float, ...], tuple[float, ...]]] = {
@@ -169,15 +173,18 @@ class SteadyLanding:
     rate_row: np.ndarray
     theta_f: np.ndarray
     note: str | None
+    step_note: str | None = None
 
 
 def steady_landing(sup: LegLayout, sw: LegLayout, choice: str, *, step_length: float, rate_scale: float,
-                   custom: tuple[tuple[float, ...], tuple[float, ...]] | None = None) -> SteadyLanding:
+                   custom: tuple[tuple[float, ...], tuple[float, ...]] | None = None,
+                   step_default: float | None = None) -> SteadyLanding:
     """The :class:`SteadyLanding` of ``final_state`` = ``choice``: a Table 3 row, the row solved for
     ``step_length`` [m] (:data:`STEP_CHOICE`, :func:`row_for_step`, landed at exactly that step, no note), or the
     ``custom`` (θ_f [deg], θ̇_f [deg/s]) of strategy II.  A row's rates are Mk.3's, times ``rate_scale``
     (``size_scale("rate", …)`` on a robot of another size: the same angles at the same fraction of a longer step);
-    custom rates are taken as given."""
+    custom rates are taken as given.  With ``step_default`` (the parameter's default [m]), a ``step_length`` moved
+    from it while a row or custom state sets the step gets ``step_note`` (:func:`unused_step_note`)."""
     solved = choice == STEP_CHOICE
     if choice == "custom" and custom is not None:
         theta_deg, rate_deg = custom
@@ -186,8 +193,29 @@ def steady_landing(sup: LegLayout, sw: LegLayout, choice: str, *, step_length: f
         rate_deg = tuple(r * rate_scale for r in rate)
     theta_row, rate_row = table_to_b1(theta_deg, rate_deg)
     theta_f = landing_posture(sup, sw, theta_row, step=step_length if solved else None)
+    step_note = None if solved or step_default is None else unused_step_note(choice, step_length, step_default,
+                                                                             stance(sup, sw, theta_f)[0])
     return SteadyLanding(theta_row, rate_row, theta_f,
-                         None if solved else landing_note(choice, sup, sw, theta_row, theta_f))
+                         None if solved else landing_note(choice, sup, sw, theta_row, theta_f), step_note)
+
+
+STEP_NOTE = 1e-3     # [m] a step_length this near the step the chosen state walks goes unremarked
+
+
+def default_step_length(robot: Robot, specs: Sequence[Param], planner: str) -> float:
+    """``step_length``'s default [m] for ``planner`` on ``robot``: its robot.toml's, else the size-scaled one."""
+    own = robot_set_defaults(robot, planner, specs)
+    return float(own["step_length"]) if "step_length" in own else float(scaled_param(specs, "step_length",
+                                                                                        robot).default)
+
+
+def unused_step_note(choice: str, step_length: float, step_default: float, walked: float) -> str | None:
+    """The warning when ``step_length`` [m] was moved from its default ``step_default`` but ``final_state`` =
+    ``choice`` (a Table 3 row or custom) sets the step: it walks ``walked`` [m] instead."""
+    if abs(step_length - step_default) <= 1e-9 or abs(step_length - walked) <= STEP_NOTE:
+        return None
+    return (f"step_length={step_length * 1000:.1f} mm is not used: final_state={choice} sets the steady step "
+            f"({walked * 1000:.1f} mm); choose final_state={STEP_CHOICE} to walk {step_length * 1000:.1f} mm steps")
 
 
 def clearance_amplitude(sup: LegLayout, sw: LegLayout, theta_mid: np.ndarray, height: float) -> float:

@@ -99,6 +99,7 @@ from gait_designer.planners.furuta.final_state_steps import (
     StepPlan,
     b1_to_table,
     clearance_amplitude,
+    default_step_length,
     landing_posture,
     model_zmp_sagittal,
     relabel,
@@ -213,6 +214,7 @@ class _Design:
     theta_f: np.ndarray
     theta_rest: np.ndarray
     landing_note: str | None = None
+    step_note: str | None = None
 
 
 def _design(robot: Robot, params: dict[str, Any]) -> _Design:
@@ -226,7 +228,8 @@ def _design(robot: Robot, params: dict[str, Any]) -> _Design:
         _check_custom(np.asarray(custom[0]), np.asarray(custom[1]))
     steady = steady_landing(legs["left"], legs["right"], str(params["final_state"]),
                             step_length=float(params["step_length"]),
-                            rate_scale=size_scale("rate", size_factor(robot)), custom=custom)
+                            rate_scale=size_scale("rate", size_factor(robot)), custom=custom,
+                            step_default=default_step_length(robot, PARAMS, "final-states"))
     models = {s: fl.five_link_from_robot(robot, s) for s in SIDES}
     lat = {s: la.lateral_model(robot, s, la.KAPPA_EQ31) for s in SIDES}
     turn = math.radians(float(params["turn"]))
@@ -238,7 +241,7 @@ def _design(robot: Robot, params: dict[str, Any]) -> _Design:
                    sides=[first if k % 2 == 0 else other(first) for k in range(n)], theta_row=steady.theta_row,
                    rate_row=steady.rate_row, theta_f=steady.theta_f,
                    theta_rest=landing_posture(legs["left"], legs["right"], table_to_b1(*REST)[0]),
-                   landing_note=steady.note)
+                   landing_note=steady.note, step_note=steady.step_note)
 
 
 def check_steady_step(d: _Design, params: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
@@ -414,7 +417,7 @@ def run(robot: Robot, params: dict[str, Any], ctx: PlanContext) -> Motion:
     if n >= 5:
         info["cycle_s"] = [phases[3].t0, phases[3].t0 + 2 * T]
     motion = assemble(robot, dt, [start_ds] + motions + [stop_ds], footsteps, info,
-                      [d.landing_note] if d.landing_note else [])
+                      [n for n in (d.landing_note, d.step_note) if n])
     label_double(robot, motion, boundary)
     return motion
 

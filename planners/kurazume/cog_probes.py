@@ -29,14 +29,15 @@ SHORT = 1e-9              # [m] a moved leg farther than this from its sole is s
 
 def candidate_index(robot: Robot, state: WalkState, feet: dict[str, np.ndarray], zmp_ref: np.ndarray,
                     moves: list[np.ndarray], leg: np.ndarray, mask: np.ndarray, *, index: str,
-                    dt: float, memo: dict | None = None) -> np.ndarray:
+                    dt: float, memo: dict | None = None, reach_limited: bool = True) -> np.ndarray:
     """The ``index`` ("ksi", Eq. 17, or "kti", Eq. 18) of the support leg with the COG and waist moved by each
     of ``moves``.
 
     ``moves``: M arrays (N,3) [m]; returns (M, N).  The support leg ``leg
     (N,)`` is solved again for the moved waist (``robots.ik.leg_ik``, started
     from the current joints, all moves in one batch); frames outside ``mask``
-    and frames where the leg then falls short of its sole target get +inf.
+    and (with ``reach_limited``) frames where the leg then falls short of its sole target get +inf;
+    without it a short leg is judged stretched, as Eq. 21 sets it.
     KSI is evaluated on the masked frames only; KTI needs each moved
     trajectory whole (it differentiates it).
 
@@ -55,7 +56,8 @@ def candidate_index(robot: Robot, state: WalkState, feet: dict[str, np.ndarray],
         if not sel.any():
             continue
         rows = np.flatnonzero(sel) if index == "ksi" else np.arange(n)
-        v = _moved_leg_index(robot, side, state, feet[side], zmp_ref, moves, rows, index=index, dt=dt, memo=memo)
+        v = _moved_leg_index(robot, side, state, feet[side], zmp_ref, moves, rows, index=index, dt=dt, memo=memo,
+                             reach_limited=reach_limited)
         k = rows.size
         keep = sel[rows]
         for j in range(m):
@@ -65,8 +67,9 @@ def candidate_index(robot: Robot, state: WalkState, feet: dict[str, np.ndarray],
 
 def _moved_leg_index(robot: Robot, side: str, state: WalkState, sole: np.ndarray, zmp_ref: np.ndarray,
                      moves: list[np.ndarray], rows: np.ndarray, *, index: str, dt: float,
-                     memo: dict | None) -> np.ndarray:
-    """The index of leg ``side`` at frames ``rows`` (k,) for every move, candidate-major (M·k,); +inf where short."""
+                     memo: dict | None, reach_limited: bool = True) -> np.ndarray:
+    """The index of leg ``side`` at frames ``rows`` (k,) for every move, candidate-major (M·k,); +inf where short
+    (when ``reach_limited``)."""
     n, m = state.base.shape[0], len(moves)
     k = rows.size
     idx = np.tile(rows, m)                                   # candidate j: entries j k … (j+1) k − 1
@@ -83,7 +86,7 @@ def _moved_leg_index(robot: Robot, side: str, state: WalkState, sole: np.ndarray
                             for j in range(m)])
     else:
         v = knee_stretch_index(robot, side, base, q, zmp_ref[idx], state.com[idx] + mv)
-    return np.where(moved & (short > SHORT), np.inf, v)
+    return np.where(moved & (short > SHORT), np.inf, v) if reach_limited else v
 
 
 def _solve_moved_leg(robot: Robot, side: str, base: np.ndarray, q: np.ndarray, short: np.ndarray, moved: np.ndarray,
@@ -120,7 +123,7 @@ def _solve_moved_leg(robot: Robot, side: str, base: np.ndarray, q: np.ndarray, s
 
 def probe_moves(robot: Robot, state: WalkState, feet: dict[str, np.ndarray], zmp_ref: np.ndarray, heading: np.ndarray,
                 leg: np.ndarray, mask: np.ndarray, *, radius: float, index: str, dt: float,
-                method: str = "circle", memo: dict | None = None) -> np.ndarray:
+                method: str = "circle", memo: dict | None = None, reach_limited: bool = True) -> np.ndarray:
     """ΔP_min (N,3) [m]: the best move of the COG on the circle of Fig. 6, or none, where ``mask``.
 
     Candidates ``radius (cos φ t̂, sin φ ẑ)`` with t̂ the walking direction
@@ -134,7 +137,8 @@ def probe_moves(robot: Robot, state: WalkState, feet: dict[str, np.ndarray], zmp
       at a third of the cost.  A probe that leaves the leg short rules out
       the candidates in its half-plane.
 
-    Unreachable candidates are never chosen.  ``memo``: see :func:`candidate_index`.
+    Unreachable candidates are never chosen while ``reach_limited``; without it they count as the stretched
+    leg of Eq. 21.  ``memo``: see :func:`candidate_index`.
     """
     n = state.base.shape[0]
     out = np.zeros((n, 3))
@@ -146,7 +150,7 @@ def probe_moves(robot: Robot, state: WalkState, feet: dict[str, np.ndarray], zmp
     cos = np.array([np.cos(p) for p in phis])     # one by one, as the candidates' own scalars
     sin = np.array([np.sin(p) for p in phis])
     evaluate = lambda moves: candidate_index(robot, state, feet, zmp_ref, [np.zeros((n, 3))] + moves, leg, mask,  # noqa: E731
-                                             index=index, dt=dt, memo=memo)
+                                             index=index, dt=dt, memo=memo, reach_limited=reach_limited)
     if method == "circle":
         values = evaluate([radius * (c * tdir + sn * zdir) for c, sn in zip(cos, sin)])
     elif method == "linear":

@@ -148,6 +148,7 @@ def converge(robot: Robot, state: WalkState, zmp_ref: np.ndarray, feet: dict[str
              make_motion: Callable[[WalkState], Motion] | None = None,
              post: Callable[[WalkState], WalkState] | None = None,
              adjust: Callable[[np.ndarray], np.ndarray] | None = None,
+             settled: Callable[[WalkState, WalkState], bool] | None = None,
              label: str = "convergent calculation") -> ConvergenceResult:
     """Run the second loop from ``state`` (steps 2–8, Eqs. 9–16) for at most ``iterations`` rounds.
 
@@ -156,7 +157,10 @@ def converge(robot: Robot, state: WalkState, zmp_ref: np.ndarray, feet: dict[str
     a planner change step 4–5 (the straight-legged planner adds ΔP_min and
     ΔH); by default the rectification is ``(e_g, 0)``.  ``post(state) -> state``
     may change the motion after step 2 (the knee acceleration bound), ``adjust``
-    the waist before the IK (see :func:`solve_motion`).  After each round
+    the waist before the IK (see :func:`solve_motion`).  The loop has
+    converged when ``max |rectification|`` is below the tolerance and, when
+    given, ``settled(previous, new)`` holds (the straight-legged planner asks
+    the waist height to have settled too).  After each round
     ``ctx.report`` gets the iteration, the max ZMP error and (when
     ``make_motion`` is given) the motion so far.
     """
@@ -182,12 +186,13 @@ def converge(robot: Robot, state: WalkState, zmp_ref: np.ndarray, feet: dict[str
         if not e_new <= max(DIVERGED * history[0], DIVERGED_FLOOR):
             diverged = True
             break
+        still = settled is None or settled(state, new)
         state, done = new, i
         history.append(e_new)
         rects.append(float(np.abs(rect).max()))
         if ctx is not None:
             _report(ctx, i, int(iterations), history[-1], state, label, make_motion)
-        if rects[-1] < tolerance:
+        if rects[-1] < tolerance and still:
             converged = True
             break
     return ConvergenceResult(state=state, history=history, iterations_run=done, converged=converged,

@@ -27,8 +27,9 @@ from gait_designer.robots import LegGeometry, Robot
 from gait_designer.robots.ik import leg_geometry
 from gait_designer.robots.rotations import quat_to_matrix, yaw_matrix
 
-STANCE_KNEE_MIN_DEG = 2.0   # [deg] the waist stays low enough that a standing knee keeps this flexion
+STANCE_KNEE_MIN_DEG = 2.0   # [deg] the waist stays low enough that a knee in double support keeps this flexion
 SWING_KNEE_MIN_DEG = 10.0   # [deg] ... and a swinging knee this much (a swing leg is never stretched)
+SINGLE_KNEE_MIN_DEG = 0.0   # [deg] ... and the support knee of a single support this much: it may stretch (Eq. 21)
 ACC_SLACK = 1.001           # [-] a smoothed knee meets the bound within this factor
 WAIST_ROOT = 1              # [body id] the waist: the legs hanging from it are limited
 
@@ -127,7 +128,8 @@ def bound_acceleration(x: np.ndarray, bound: float, *, lower: float | None = Non
 
 
 def knee_bound_heights(robot: Robot, base: np.ndarray, q: np.ndarray, feet: dict[str, np.ndarray],
-                       support: np.ndarray, bound: float) -> np.ndarray:
+                       support: np.ndarray, bound: float, *, phases: tuple[str, ...] = ("single", "double")
+                       ) -> np.ndarray:
     """Waist-height changes (N,) [m] that give the standing knees accelerations within ``bound`` [rad/Δt²].
 
     For each leg the knee flexion is projected (:func:`bound_acceleration`);
@@ -145,7 +147,7 @@ def knee_bound_heights(robot: Robot, base: np.ndarray, q: np.ndarray, feet: dict
         flex = geo.flexion_sign * (q[:, geo.columns[geo.knee_index]] - geo.knee_straight)
         acc = np.zeros(n)
         acc[1:-1] = flex[2:] - 2 * flex[1:-1] + flex[:-2]
-        stand = (support == side) | (support == "double")
+        stand = (("single" in phases) & (support == side)) | (("double" in phases) & (support == "double"))
         if not (np.abs(acc) > bound * 1.01)[stand].any():
             continue
         bounded = bound_acceleration(flex, bound, lower=0.0)
@@ -184,10 +186,11 @@ def reach_heights(robot: Robot, base: np.ndarray, feet: dict[str, np.ndarray], s
     """Waist-height changes (N,) [m], ≤ 0, that keep every hip centre within reach of its ankle.
 
     Eq. 21 sets the knee straight when the hip–ankle distance exceeds the
-    stretched leg.  Here the waist is lowered instead, so that a standing
-    leg keeps ``STANCE_KNEE_MIN_DEG`` of flexion and a swinging one
-    ``SWING_KNEE_MIN_DEG``: the stretched-knee singularity is approached but
-    not touched, so the knee angle stays smooth.  With ``half_width`` > 0 the
+    stretched leg.  Here the waist is lowered instead, so that a leg standing
+    in double support keeps ``STANCE_KNEE_MIN_DEG`` of flexion, the support leg
+    of a single support ``SINGLE_KNEE_MIN_DEG`` (0: it may stretch; its
+    height control keeps the knee smooth, :mod:`planners.kurazume.stance_knee`)
+    and a swinging one ``SWING_KNEE_MIN_DEG``.  With ``half_width`` > 0 the
     lowering is spread smoothly (:func:`smooth_cover`) so that it makes no kink.
     """
     return ReachLimits(robot, feet, support).heights(base, half_width)
@@ -198,22 +201,30 @@ class ReachLimits:
 
     Per leg carried by the waist: the hip centre in the waist frame, the
     world ankle centre (N,3) [m] from the sole target, and the largest
-    hip–ankle distance (N,) [m] that keeps the knee's flexion margin.
+    hip–ankle distance (N,) [m] that keeps the knee's flexion margin
+    (``single_margin_deg`` for the support knee of a single support).
     """
 
-    def __init__(self, robot: Robot, feet: dict[str, np.ndarray], support: np.ndarray):
+    def __init__(self, robot: Robot, feet: dict[str, np.ndarray], support: np.ndarray, *,
+                 single_margin_deg: float = SINGLE_KNEE_MIN_DEG):
         self.legs = []
         for side, geo in _waist_legs(robot):
             swing = (support != side) & (support != "double")
-            flex = np.radians(np.where(swing, SWING_KNEE_MIN_DEG, STANCE_KNEE_MIN_DEG))
+            margin = np.where(support == "double", STANCE_KNEE_MIN_DEG, single_margin_deg)
+            flex = np.radians(np.where(swing, SWING_KNEE_MIN_DEG, margin))
             self.legs.append((geo.hip, _ankle_centres(geo, feet[side]), leg_distance(robot, side, flex)))
 
-    def heights(self, base: np.ndarray, half_width: int = 0) -> np.ndarray:
-        """:func:`reach_heights` for the waist trajectory ``base (N,7)``."""
-        dz = np.zeros(base.shape[0])
+    def headroom(self, base: np.ndarray) -> np.ndarray:
+        """(N,) [m] how far the waist ``base (N,7)`` could rise (negative: must fall) with every leg in reach."""
+        room = np.full(base.shape[0], np.inf)
         R = quat_to_matrix(base[:, 3:]) if self.legs else None
         for hip_in_waist, ankle, reach in self.legs:
             h = base[:, :3] + R @ hip_in_waist - ankle
             zmax = np.sqrt(np.maximum(reach ** 2 - (h[:, :2] ** 2).sum(axis=1), 0.0))
-            dz = np.minimum(dz, np.minimum(zmax - h[:, 2], 0.0))
+            room = np.minimum(room, zmax - h[:, 2])
+        return room
+
+    def heights(self, base: np.ndarray, half_width: int = 0) -> np.ndarray:
+        """:func:`reach_heights` for the waist trajectory ``base (N,7)``."""
+        dz = np.minimum(self.headroom(base), 0.0)
         return -smooth_cover(-dz, half_width) if half_width > 0 else dz
