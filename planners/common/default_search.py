@@ -82,9 +82,15 @@ def _clean(robot: Robot, margin: np.ndarray, zmp_ref: np.ndarray, feet: Any, sup
     return float(np.min(margin - need))
 
 
+FALLBACK_PENALTY = 1.0   # [m] a fallback plan's score is lowered by this (below every plan of its own setting)
+
+
 def first_clean(robot: Robot, candidates: Iterable[Candidate], *, planner: str, specs: Sequence[Param],
                 run: Run) -> Candidate:
     """The first of ``candidates`` whose plan of ``robot`` is clean, else the one nearest to it (module docstring).
+
+    A plan the planner made with another setting than the candidate's (``Motion.info["fallback"]``: the
+    candidate's own calculation failed) is never clean and ranks below every plan of its own setting.
 
     ``specs`` and ``run`` are the planner's parameters and run function; each
     candidate sets some of the parameters, the rest take their defaults.
@@ -99,7 +105,7 @@ def first_clean(robot: Robot, candidates: Iterable[Candidate], *, planner: str, 
             params = resolve(specs, cand, robot=robot, planner=planner)
             motion = run(robot, params, PlanContext())
             check_motion(robot, motion)
-            score = motion_clean_margin(robot, motion)
+            score = motion_clean_margin(robot, motion) - (FALLBACK_PENALTY if motion.info.get("fallback") else 0.0)
             if score >= 0.0:          # evaluated in full once, for the first plan of the defaults
                 _LAST[planner] = (robot.model, params, evaluate(robot, motion, planner=planner, params=params))
                 return cand

@@ -93,10 +93,12 @@ STRAIGHT_PARAMS: tuple[Param, ...] = (
           help="how ΔP_min is found on the circle of Fig. 6: every candidate solved (circle, the paper's search) "
                "or the index gradient from two probes (linear: 3 evaluations instead of 9, the same choice "
                "for a smooth index)"),
-    Param("knee_control", "Knee control", "stretch", choices=KNEE_CONTROLS,
-          help="the coordinate the height control moves: stretch — the support knee of each single support, which "
-               "stretches fully (Eq. 21); planned again with margin, and said so, where it diverges; margin — the "
-               "COG height through Eq. 19 as printed, the knee kept 2° from the stretched pose"),
+    searched(Param("knee_control", "Knee control", "stretch", choices=KNEE_CONTROLS,
+                   help="the coordinate the height control moves: stretch — the support knee of each single "
+                        "support, which stretches fully (Eq. 21); planned again with margin, and said so, where it "
+                        "diverges; margin — the COG height through Eq. 19 as printed, the knee kept 2° from the "
+                        "stretched pose"),
+             LateSearch(lambda: _DEFAULTS), "stretch with the first smoothing span that plans cleanly, else margin"),
     Param("probe_radius", "Probe radius", 0.001, 0.0001, 0.01, 0.0001, "m",
           "radius of the circle of candidate COG moves around the current COG (Fig. 6)", scale="length"),
     searched(Param("height_smoothing", "Height smoothing", 0.1, 0.0, 1.0, 0.01, "s",
@@ -108,15 +110,20 @@ STRAIGHT_PARAMS: tuple[Param, ...] = (
 SMOOTHING_FACTORS = (1.0, 1.5, 2.0, 3.0)   # height_smoothing candidates, times the size-scaled default
 
 
-def smoothing_candidates(robot: Robot, specs: Sequence[Param]) -> Iterator[dict[str, float]]:
-    """``height_smoothing`` settings to try (:mod:`planners.common.default_search`): the size-scaled span first.
+def smoothing_candidates(robot: Robot, specs: Sequence[Param]) -> Iterator[dict[str, float | str]]:
+    """``knee_control`` and ``height_smoothing`` settings to try (:mod:`planners.common.default_search`): the
+    stretched knee with the size-scaled span first, then with 1.5, 2 and 3 times it, then the 2° margin alike.
 
-    On a robot four times the size of the shipped ones, the scaled 0.17 s lets the convergent calculation
-    diverge (ZMP error 456 mm after 14 iterations); 0.25 s converges to 3.7 mm."""
+    On a robot four times the size of the shipped ones the margin's scaled 0.17 s lets the convergent
+    calculation diverge (ZMP error 456 mm after 14 iterations); 0.25 s converges to 3.7 mm.  A candidate whose
+    stretched knee diverges is planned with the margin (``info["fallback"]``) and ranks below every plan of its
+    own setting."""
     p = scaled_param(specs, "height_smoothing", robot)
     step = float(p.step or 0.01)
-    for factor in SMOOTHING_FACTORS:
-        yield {"height_smoothing": min(float(p.max or 1.0), round(round(float(p.default) * factor / step) * step, 9))}
+    for mode in KNEE_CONTROLS:
+        for factor in SMOOTHING_FACTORS:
+            span = min(float(p.max or 1.0), round(round(float(p.default) * factor / step) * step, 9))
+            yield {"knee_control": mode, "height_smoothing": span}
 
 
 def _params() -> tuple[Param, ...]:
@@ -145,6 +152,8 @@ def run(robot: Robot, params: dict[str, Any], ctx: PlanContext) -> Motion:
                 + _reach_warnings(start, res, params))
     info, series = _comparison(robot, start, res.state, control)
     info["knee_control"] = "margin" if fallback else mode
+    if fallback:
+        info["fallback"] = True
     return motion_of(start, res.state, result=res, warnings=warnings, info=info, series=series)
 
 
