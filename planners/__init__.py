@@ -91,6 +91,7 @@ PAPER_MAP: dict[str, str] = {
     "Furuta Eq. 2": _F + "five_link.mass_matrix",
     "Furuta Eqs. 3-4": _R + "constrained_dynamics.constrained_acceleration",
     "Furuta Eq. 5": _R + "constrained_dynamics.impact",
+    "Furuta Eq. 5 (5-link, strategy II's support exchange)": _F + "touchdown.touchdown_rates",
     "Furuta Eqs. 10-11": _F + "five_link.constrained_configuration",
     "Furuta Eq. 11": _F + "five_link.swing_flexion",
     "Furuta Eqs. 12-14": _F + "five_link.eq13",

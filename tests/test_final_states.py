@@ -143,3 +143,47 @@ def test_every_planner_takes_a_step_length():
 
     for name in available_planners():
         assert "step_length" in [p.name for p in get_planner(name).params], name
+
+
+def test_the_support_exchange_applies_the_impact_model_of_eq5():
+    """Furuta Eq. 5 on the 5-link model at every touch-down of strategy II: the landing ankle stops, the
+    angular momentum about it is kept (the floor's impulse acts there), kinetic energy is lost; the next step
+    starts from those rates — not from the previous step's, which the landing foot, moving at Table 3's final
+    rates, cannot keep."""
+    import pinocchio as pin
+
+    from gait_designer.planners.furuta import five_link as fl
+    from gait_designer.planners.furuta import touchdown as td
+    from gait_designer.planners.furuta.final_state_steps import relabel
+    from gait_designer.robots import load_robot
+
+    robot = load_robot("mk3")
+    p = plan(robot, "final-states")
+    steps = p.info["steps"]
+    model5 = fl.five_link_from_robot(robot, "left")
+    model, fid = td._floating_model(model5)
+    data = model.createData()
+    changed = 0.0
+    for k, step in enumerate(steps[:-1]):
+        before, after = (np.asarray(step["touchdown_rad_s"][w]) for w in ("before", "after"))
+        theta = np.radians(np.asarray(step["landing_theta_deg"]))
+        q = np.concatenate([[0.0, 0.0], td._joint_coordinates(theta)])
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        J = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[[0, 2]]
+        links = td._joint_coordinates(after)
+        root = -J[:, 2:] @ links                      # the old support ankle's velocity with the landing ankle at rest
+        vs = [np.concatenate([[0.0, 0.0], td._joint_coordinates(before)]), np.concatenate([root, links])]
+        assert root[1] >= 0.0                                                         # it lifts, not into the floor
+        ankle = data.oMf[fid].translation
+        momentum = []
+        for v in vs:
+            pin.computeCentroidalMomentum(model, data, q, v)
+            momentum.append(data.hg.angular[1] + np.cross(data.com[0] - ankle, data.hg.linear)[1])
+        assert momentum[1] == pytest.approx(momentum[0], rel=1e-9, abs=1e-12)      # about the landing ankle
+        A = pin.crba(model, data, q)
+        A = np.triu(A) + np.triu(A, 1).T
+        assert vs[1] @ A @ vs[1] <= vs[0] @ A @ vs[0] + 1e-12                        # energy lost, never gained
+        changed = max(changed, float(np.abs(after - before).max()))
+        assert relabel(theta, after)[1] == pytest.approx(np.asarray(steps[k + 1]["start_rate_rad_s"]), abs=1e-9)
+    assert changed > 0.1                                    # the impulse changes the rates: Eq. 5 is not the identity

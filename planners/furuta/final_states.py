@@ -1,9 +1,13 @@
 """Furuta strategy II: final states of the single-leg support as design parameters, planner ``final-states`` (Sec. 3.5).
 
 Every joint angle of a step follows the cubic of Eq. 29 (Eqs. 30, 33) from
-the step's initial state — the end of the previous step, relabelled — to a
-chosen final state.  Double support is neglected (the support passes from
-one foot to the other at the end of each step), as in the paper.
+the step's initial state — the end of the previous step after the touch-down
+of Eq. 5 (:func:`planners.furuta.touchdown.touchdown_rates`, on the 5-link
+model: the landing foot's impulse changes the link rates, not the angles),
+relabelled — to a chosen final state.  Double support is neglected (the
+support passes from one foot to the other at the end of each step), as in
+the paper.  ``Motion.info["steps"][k]["touchdown_rad_s"]`` holds the rates
+before and after each touch-down (B1, seen from that step's support leg).
 
 Table 3, and the reading chosen
 -------------------------------
@@ -127,6 +131,7 @@ from gait_designer.planners.furuta.leg_geometry import (
     swing_in_own_frame,
 )
 from gait_designer.planners.furuta.robot_defaults import final_states_candidates
+from gait_designer.planners.furuta.touchdown import touchdown_rates
 from gait_designer.planners.furuta.twin import on_twin
 from gait_designer.planners.furuta.walk_assembly import PhaseMotion, assemble, feet_together, label_double
 from gait_designer.planners.furuta.walk_timing import phase_samples, step_phases, turning_yaws
@@ -253,7 +258,7 @@ def check_steady_step(d: _Design, params: dict[str, Any]) -> tuple[np.ndarray, n
     robot, T, legs = d.robot, d.T, d.legs
     half_sole = ZMP_SOLE_FRACTION * 0.5 * robot.sole_length
     half_width = ZMP_SOLE_FRACTION * 0.5 * robot.sole_width
-    th0, w0 = relabel(d.theta_f, d.rate_row)
+    th0, w0 = relabel(d.theta_f, touchdown_rates(d.models["left"], d.theta_f, d.rate_row))
     mid = sagittal_step(StepPlan(th0, w0, d.theta_f, d.rate_row, 0.0), T, np.array([T / 2]))[0][0]
     phi_s = clearance_amplitude(legs["left"], legs["right"], mid, d.swing_h)
     t_chk = np.linspace(0.0, T, 61)
@@ -369,12 +374,16 @@ def _plan_step(d: _Design, k: int, tau: np.ndarray, start: _StepStart,
             "heading_deg": math.degrees(land.yaw)}
     motion = PhaseMotion(sup, base[:-1], q[:-1], zmp_in_world(pr, fwd, inward),
                          {"theta1_deg": np.degrees(theta[:-1, 0]), "phi1_deg": np.degrees(phi1[:-1])})
-    nxt = _StepStart(*relabel(theta[-1], rate[-1]))
+    landed = touchdown_rates(d.models[sup], theta[-1], rate[-1])            # Eq. 5: the touch-down's impulse
+    info["touchdown_rad_s"] = {"before": rate[-1].tolist(), "after": landed.tolist()}
+    info["landing_theta_deg"] = np.degrees(theta[-1]).tolist()
+    info["start_rate_rad_s"] = np.asarray(start.rate, dtype=float).tolist()
+    nxt = _StepStart(*relabel(theta[-1], landed))
     turn_k = d.turn if k < d.n - 1 else 0.0
     if turn_k:                  # the next step's models live in the new support foot's frame
-        end = np.array([T - 1e-4, T])
-        state, lateral, offset = turned_exchange(legs, sup, turn_k, sagittal_step(step, T, end)[0],
-                                                 la.stamping_roll(d.lean, d.lrate, T, end)[0], 1e-4)
+        h = 1e-4
+        state, lateral, offset = turned_exchange(legs, sup, turn_k, np.array([theta[-1] - h * landed, theta[-1]]),
+                                                 la.stamping_roll(d.lean, d.lrate, T, np.array([T - h, T]))[0], h)
         nxt = _StepStart(state[0], state[1], lateral, offset)
     return motion, info, land, nxt
 
