@@ -36,7 +36,7 @@ import pinocchio as pin
 from gait_designer.robots.model import Robot
 
 __all__ = ["ContactTerms", "constrained_acceleration", "constraint_force", "contact_terms", "impact",
-           "integrate_constrained"]
+           "inelastic_velocity", "integrate_constrained", "mass_matrix"]
 
 
 @dataclass(frozen=True)
@@ -54,8 +54,7 @@ def contact_terms(robot: Robot, q: np.ndarray, v: np.ndarray, sides: Sequence[st
     """The terms of Eqs. 3–5 at configuration ``q (nq,)`` and velocity ``v (nv,)`` with the soles ``sides`` fixed."""
     model = robot.model
     data = data or model.createData()
-    A = pin.crba(model, data, q)
-    A = np.triu(A) + np.triu(A, 1).T
+    A = mass_matrix(model, data, q)
     b = pin.nonLinearEffects(model, data, q, v)
     pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))
     pin.computeJointJacobians(model, data, q)
@@ -81,8 +80,20 @@ def constrained_acceleration(terms: ContactTerms, u: np.ndarray) -> tuple[np.nda
 
 def impact(terms: ContactTerms, v_minus: np.ndarray) -> np.ndarray:
     """θ̇⁺ (nv,) of Eq. 5: the velocity after a touch-down that stops every sole of ``terms`` (no bounce)."""
-    Ainv_Et = np.linalg.solve(terms.A, terms.E.T)
-    return v_minus - Ainv_Et @ np.linalg.solve(terms.E @ Ainv_Et, terms.E @ v_minus)
+    return inelastic_velocity(terms.A, terms.E, v_minus)
+
+
+def inelastic_velocity(A: np.ndarray, E: np.ndarray, v_minus: np.ndarray) -> np.ndarray:
+    """``[I − A⁻¹ Eᵀ (E A⁻¹ Eᵀ)⁻¹ E] v⁻``: Eq. 5 for the mass matrix ``A (nv, nv)`` and the constraint
+    Jacobian ``E (m, nv)`` (rows that repeat one another, as two contacts at one point, are allowed)."""
+    Ainv_Et = np.linalg.solve(A, E.T)
+    return v_minus - Ainv_Et @ np.linalg.lstsq(E @ Ainv_Et, E @ v_minus, rcond=1e-10)[0]
+
+
+def mass_matrix(model: pin.Model, data: pin.Data, q: np.ndarray) -> np.ndarray:
+    """The symmetric mass matrix A(q) (``pin.crba`` fills its upper triangle)."""
+    A = pin.crba(model, data, q)
+    return np.triu(A) + np.triu(A, 1).T
 
 
 def integrate_constrained(robot: Robot, q0: np.ndarray, v0: np.ndarray, u: Callable[[float], np.ndarray],

@@ -7,7 +7,6 @@ from gait_designer.planners import plan
 from gait_designer.robots import load_robot
 from gait_designer.robots.constrained_dynamics import (
     constrained_acceleration,
-    constraint_force,
     contact_terms,
     impact,
     integrate_constrained,
@@ -41,9 +40,11 @@ def test_eq4_holds_the_soles_and_eq5_stops_them_losing_energy():
     terms = contact_terms(robot, q, v, BOTH)
     u = np.concatenate([np.zeros(6), rng.normal(size=robot.model.nv - 6)])
     acc, gamma = constrained_acceleration(terms, u)
-    assert np.abs(terms.E @ acc + terms.drift).max() < 1e-8
-    assert np.allclose(gamma, constraint_force(terms, u))
-    assert np.abs(terms.A @ acc + terms.b - u - terms.E.T @ gamma).max() < 1e-8      # Eq. 3
+    assert np.abs(terms.E @ acc + terms.drift).max() < 1e-8                         # the soles held (Eq. 4)
+    # the same acceleration and forces from the KKT system [A −Eᵀ; E 0] solved at once (Eq. 4 eliminates Γ)
+    kkt = np.block([[terms.A, -terms.E.T], [terms.E, np.zeros((12, 12))]])
+    ref = np.linalg.solve(kkt, np.concatenate([u - terms.b, -terms.drift]))
+    assert np.abs(ref[:robot.model.nv] - acc).max() < 1e-8 and np.abs(ref[robot.model.nv:] - gamma).max() < 1e-6
     after = impact(terms, v)
     assert np.abs(terms.E @ after).max() < 1e-9
     assert 0.5 * after @ terms.A @ after < 0.5 * v @ terms.A @ v

@@ -156,6 +156,7 @@ def test_the_support_exchange_applies_the_impact_model_of_eq5():
     from gait_designer.planners.furuta import touchdown as td
     from gait_designer.planners.furuta.final_state_steps import relabel
     from gait_designer.robots import load_robot
+    from gait_designer.robots.constrained_dynamics import mass_matrix
 
     robot = load_robot("mk3")
     p = plan(robot, "final-states")
@@ -181,9 +182,18 @@ def test_the_support_exchange_applies_the_impact_model_of_eq5():
             pin.computeCentroidalMomentum(model, data, q, v)
             momentum.append(data.hg.angular[1] + np.cross(data.com[0] - ankle, data.hg.linear)[1])
         assert momentum[1] == pytest.approx(momentum[0], rel=1e-9, abs=1e-12)      # about the landing ankle
-        A = pin.crba(model, data, q)
-        A = np.triu(A) + np.triu(A, 1).T
+        A = mass_matrix(model, data, q)
         assert vs[1] @ A @ vs[1] <= vs[0] @ A @ vs[0] + 1e-12                        # energy lost, never gained
         changed = max(changed, float(np.abs(after - before).max()))
         assert relabel(theta, after)[1] == pytest.approx(np.asarray(steps[k + 1]["start_rate_rad_s"]), abs=1e-9)
     assert changed > 0.1                                    # the impulse changes the rates: Eq. 5 is not the identity
+
+
+def test_a_step_length_a_row_does_not_use_is_said_so():
+    """A step_length moved from its default while a Table 3 row sets the step gets a warning naming the row's
+    step and the choice that walks the asked one; at the default, or with final_state=step_length, none."""
+    moved = plan("mk3", "final-states", {"step_length": 0.05, "final_state": "34mm"})
+    note = [w for w in moved.warnings if "is not used" in w]
+    assert len(note) == 1 and "final_state=34mm" in note[0] and "34.6 mm" in note[0] and "step_length" in note[0]
+    for values in ({"final_state": "34mm"}, {"step_length": 0.05, "final_state": "step_length"}):
+        assert not [w for w in plan("mk3", "final-states", values).warnings if "is not used" in w], values

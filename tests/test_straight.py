@@ -114,6 +114,12 @@ def test_the_knee_acceleration_is_reported_against_the_bound_and_a_binding_bound
     common = dict(n_steps=4, step_period=2.0, sway_width=_sway_width(robot), dt=0.02, com_height=_low_waist(robot))
     free = plan(robot, "straight", dict(common, knee_acc_max=500.0))
     acc = free.series["knee_acceleration_rad_s2"]
+    knee = np.radians(free.series["knee_angle_deg"])             # the support knee, from the evaluation
+    d2 = np.zeros(free.n)
+    d2[1:-1] = -(knee[2:] - 2 * knee[1:-1] + knee[:-2]) / free.dt ** 2
+    single = np.flatnonzero(free.support != "double")
+    inner = single[np.isin(single - 1, single) & np.isin(single + 1, single)]
+    assert np.abs(acc[inner] - d2[inner]).max() < 1e-6                   # the series is the support knee's
     assert free.info["knee_bound"]["largest_rad_s2"] == pytest.approx(np.abs(acc).max())
     assert np.abs(acc).max() < 500.0 and free.info["height_control"]["bounded"] == 0
     peak = free.info["knee_bound"]["largest_rad_s2"]
@@ -371,3 +377,26 @@ def test_eq19_on_the_knee_with_free_ends_solves_its_normal_equations():
     for i in range(38):
         D[i, i:i + 3] = (1.0, -2.0, 1.0)
     assert np.abs(e - target + 0.25 * k * D.T @ D @ (e + x)).max() < 1e-12
+
+
+def test_join_double_supports_reproduces_a_smooth_curve_across_gaps_of_one_sample():
+    """The least Σ (D² z)² through samples of a quadratic is that quadratic, also where two free runs are one
+    fixed sample apart (they are solved together)."""
+    from gait_designer.planners.kurazume.stance_knee import join_double_supports
+
+    i = np.arange(12.0)
+    fixed = np.ones(12, dtype=bool)
+    fixed[[3, 4, 6, 7]] = False
+    out = join_double_supports(np.where(fixed, i ** 2, 0.0), fixed)
+    assert np.abs(out - i ** 2).max() < 1e-9
+
+
+def test_a_diverging_stretched_knee_is_planned_with_the_margin_and_said_so():
+    """Mk.3 with four steps: the stretched-knee calculation diverges; the plan is the margin reading's (the same
+    walk as asking for it), with a warning, and counts as a fallback for the default search."""
+    stretched = plan("mk3", "straight", {"n_steps": 4, "knee_control": "stretch", "height_smoothing": 0.1})
+    margin = plan("mk3", "straight", {"n_steps": 4, "knee_control": "margin", "height_smoothing": 0.1})
+    assert stretched.info["knee_control"] == "margin" and stretched.info.get("fallback") is True
+    assert any("planned with knee_control=margin" in w for w in stretched.warnings)
+    np.testing.assert_allclose(stretched.q, margin.q, atol=1e-12)
+    assert "fallback" not in margin.info and margin.info["knee_control"] == "margin"

@@ -6,8 +6,10 @@ of Eq. 5 (:func:`planners.furuta.touchdown.touchdown_rates`, on the 5-link
 model: the landing foot's impulse changes the link rates, not the angles),
 relabelled — to a chosen final state.  Double support is neglected (the
 support passes from one foot to the other at the end of each step), as in
-the paper.  ``Motion.info["steps"][k]["touchdown_rad_s"]`` holds the rates
-before and after each touch-down (B1, seen from that step's support leg).
+the paper.  ``Motion.info["steps"][k]`` holds ``touchdown_rad_s`` (the rates
+before and after the step's touch-down, B1, seen from that step's support
+leg), ``landing_theta_deg`` (the posture it lands in) and ``start_rate_rad_s``
+(the rates the step started with).
 
 Table 3, and the reading chosen
 -------------------------------

@@ -20,6 +20,7 @@ import numpy as np
 import pinocchio as pin
 
 from gait_designer.planners.furuta.five_link import FiveLink, W
+from gait_designer.robots.constrained_dynamics import inelastic_velocity, mass_matrix
 
 _PARENT = (None, 0, 1, 2, 3)      # link k hangs from link _PARENT[k] (the swing thigh from the trunk, at the hip)
 
@@ -65,18 +66,11 @@ def touchdown_rates(p: FiveLink, theta: np.ndarray, rate: np.ndarray) -> np.ndar
     data = model.createData()
     q = np.concatenate([[0.0, 0.0], _joint_coordinates(theta)])
     v = np.concatenate([[0.0, 0.0], _joint_coordinates(rate)])
-    A = pin.crba(model, data, q)
-    A = np.triu(A) + np.triu(A, 1).T
+    A = mass_matrix(model, data, q)
     pin.computeJointJacobians(model, data, q)
     pin.updateFramePlacements(model, data)
     E = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[[0, 2]]
-    after = _stopped(A, E, v)
+    after = inelastic_velocity(A, E, v)
     if after[1] < 0.0:                      # the old support ankle would go into the floor: it is held as well
-        after = _stopped(A, np.vstack([E, np.eye(model.nv)[:2]]), v)
+        after = inelastic_velocity(A, np.vstack([E, np.eye(model.nv)[:2]]), v)
     return _link_coordinates(after[2:])
-
-
-def _stopped(A: np.ndarray, E: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """The velocity after the impulse that makes ``E v`` zero (an inelastic contact)."""
-    Ainv_Et = np.linalg.solve(A, E.T)
-    return v - Ainv_Et @ np.linalg.lstsq(E @ Ainv_Et, E @ v, rcond=1e-10)[0]   # (rows may repeat: feet together)

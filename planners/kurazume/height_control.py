@@ -13,8 +13,8 @@ coordinate the height is moved in:
   through Eq. 19 as printed, ``min Σ (e_t − target_t)² + k ((D (e + X))_t / 2)²``
   (:func:`planners.kurazume.rectification.smooth_toward`), with the waist
   kept low enough that a standing knee keeps ``STANCE_KNEE_MIN_DEG`` (2°) of
-  flexion (:func:`planners.kurazume.waist_height.reach_heights`): a knee at
-  178°, as a fixed margin from the singular point.  Its ΔP_min keeps its
+  flexion in single support too (``ReachLimits(single_margin_deg=2)``): a
+  knee at 178°, as a fixed margin from the singular point.  Its ΔP_min keeps its
   horizontal part, smoothed on the move alone.
 
 ``counters`` counts the frames lifted and lowered, and the iterations and
@@ -123,7 +123,7 @@ class StretchControl(HeightControl):
 
     def __init__(self, robot: Robot, start: KurazumeStart, params: dict[str, Any]):
         super().__init__(robot, start, params)
-        self.knee = StanceKnee(robot, self.fs.feet, self.fs.support, self.fs.dt)
+        self.knee = StanceKnee(robot, self.fs.feet, self.fs.support)
 
     def modify(self, i: int, state: WalkState, e_zmp: np.ndarray, e_g: np.ndarray) -> np.ndarray:
         """The rectification (N,3) [m] of iteration ``i``: e_g (Eq. 15); ΔP_min's and ΔH's heights go to the knees

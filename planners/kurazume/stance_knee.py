@@ -145,37 +145,46 @@ def join_double_supports(z: np.ndarray, fixed: np.ndarray) -> np.ndarray:
     """``z (N,)`` with its free samples (``~fixed``) replaced by the smoothest curve through the fixed ones.
 
     ``min Σ (D² z)²`` over every second difference touching a free sample
-    (the limit of Eq. 19's smoothing where no rule acts; a C¹ join).  For a
-    run of free samples the normal equations are the pentadiagonal
-    ``(1, −4, 6, −4, 1)`` with the fixed neighbours on the right-hand side:
-    one banded solve per run.  The first and last two samples stay (the robot at rest).
+    (the limit of Eq. 19's smoothing where no rule acts; a C¹ join).  The
+    normal equations are ``DᵀD``'s rows ``(1, −4, 6, −4, 1)`` restricted to the
+    free samples, the fixed ones on the right-hand side: free samples up to
+    two apart are coupled, so all of them are one banded solve.  The first
+    and last two samples stay (the robot at rest).
     """
     out = np.array(z, dtype=float)
     n = out.size
+    if n < 5:
+        return out
     free = ~np.asarray(fixed, dtype=bool)
     free[[0, 1, n - 2, n - 1]] = False
     idx = np.flatnonzero(free)
     if idx.size == 0:
         return out
     rhs = -np.convolve(np.where(free, 0.0, out), BIHARMONIC, mode="same")   # −(DᵀD z_fixed) at the free samples
-    for run in np.split(idx, np.flatnonzero(np.diff(idx) > 1) + 1):
-        ab = np.zeros((3, run.size))
-        ab[0, 2:], ab[1, 1:], ab[2] = 1.0, -4.0, 6.0
-        out[run] = scipy.linalg.solveh_banded(ab, rhs[run], lower=False, check_finite=False)
+    gap1 = np.diff(idx)                                  # distance to the previous free sample
+    gap2 = idx[2:] - idx[:-2]                            # ... to the one before it
+    ab = np.zeros((3, idx.size))
+    ab[2] = BIHARMONIC[2]
+    ab[1, 1:] = np.select([gap1 == 1, gap1 == 2], [BIHARMONIC[1], BIHARMONIC[0]], 0.0)
+    ab[0, 2:] = np.where(gap2 == 2, BIHARMONIC[0], 0.0)
+    out[idx] = scipy.linalg.solveh_banded(ab, rhs[idx], lower=False, check_finite=False)
     return out
 
 
 class StanceKnee:
     """The support knee's flexion as the height coordinate of each single support of one walk.
 
-    ``feet`` the sole targets, ``support (N,)`` the phases, ``dt`` [s].
-    ``requested (N,)`` holds the flexion the height control last asked for
-    (NaN outside single support); ``bounded (N,)`` marks the frames where
-    the acceleration bound changed it in the last iteration.
+    ``feet`` the sole targets, ``support (N,)`` the phases.  ``requested
+    (N,)`` holds the flexion the height control last asked for (NaN outside
+    single support); ``bounded (N,)`` marks the frames where the acceleration
+    bound changed it in the last iteration; ``asked (N,)`` the last flexion a
+    rule asked for at each frame (a negative one is kept until a rule moves
+    the frame again); ``residual (N,)`` the leg's hip–ankle distance minus the
+    cosine rule's at the last IK [m] (:meth:`observe`).
     """
 
-    def __init__(self, robot: Robot, feet: dict[str, np.ndarray], support: np.ndarray, dt: float):
-        self.robot, self.feet, self.dt = robot, feet, dt
+    def __init__(self, robot: Robot, feet: dict[str, np.ndarray], support: np.ndarray):
+        self.robot, self.feet = robot, feet
         self.n = int(np.asarray(support).size)
         self.segments = single_supports(support)
         self.requested = np.full(self.n, np.nan)
@@ -207,7 +216,10 @@ class StanceKnee:
 
         ``ruled (N,)`` marks the frames a rule (ΔP_min or ΔH) moved.  A frame
         asked beyond straight (a negative ``wanted``) stays asked so until a
-        rule moves it again: a stretched knee no rule touches stays stretched.
+        rule moves it again, so its knee stays stretched.  (The rounding is
+        applied to the knee each iteration: a knee inside the rounded corner
+        that no rule holds drifts toward ``SOFT_WIDTH``, and past 0.5° ΔP_min
+        takes it up again.)
         The change is smoothed by Eq. 19 with weight ``k`` (the smoothness of
         the knee trajectory, :func:`smooth_free`), kept ≥ 0 with a rounded
         corner (:func:`soft_stretch`), then the acceleration bounded by

@@ -6,15 +6,17 @@ calculation (:func:`planners.kurazume.convergent.converge`) with the paper's
 modified step 4 (Sec. IV).  Per sample, with the *support leg* the support
 foot in single support and the foot nearer the reference ZMP in double support:
 
-* **knee bent** — both knees below 180° − ``KNEE_STRAIGHT_DEG`` (0.5°) and
-  in single support: ``e_g ← e_g + ΔP_min``.  ΔP_min is the best of the
-  candidate COG moves ``probe_radius (cos φ t̂, sin φ ẑ)``, φ = 2πj/8, in
+* **knee bent** — both knees below 180° less the height control's
+  ``straight_deg`` (0.5° with ``knee_control="stretch"``, 2.5° with
+  ``"margin"``, :mod:`planners.kurazume.height_control`) and in single
+  support: ``e_g ← e_g + ΔP_min``.  ΔP_min is the best of the candidate
+  COG moves ``probe_radius (cos φ t̂, sin φ ẑ)``, φ = 2πj/8, in
   the vertical plane of the walking direction (Fig. 6), or no move (so the
   search stops at the optimum, docs/planner-math.md §A4;
   :mod:`planners.kurazume.cog_probes`).  The index minimised is KSI (Eq. 17,
   with the reference ZMP) or KTI (Eq. 18) of the support leg solved again for
   the moved waist; a candidate beyond the leg's reach counts as the stretched
-  leg of Eq. 21.  ``probe="circle"`` evaluates every candidate (the paper's
+  leg of Eq. 21 (with ``"margin"`` it is ruled out).  ``probe="circle"`` evaluates every candidate (the paper's
   search); ``probe="linear"`` (the default) takes the index's gradient from
   two probes and picks the same candidate while the index is smooth over the
   circle (a test shows both reach the same walk).
@@ -44,9 +46,9 @@ swinging knee ``SWING_KNEE_MIN_DEG`` of flexion
 After the IK the standing knees' acceleration is bounded again where the
 reach limits moved them (:func:`planners.kurazume.waist_height.knee_bound_heights`).
 
-Convergence (``Motion.converged``): the horizontal rectification e_g and the
-change of the waist height from one iteration to the next are both below
-``tolerance``.  ``Motion.info["knee_bound"]`` and the series
+Convergence (``Motion.converged``): the rectification (e_g; with ``"margin"``
+also its vertical part) and the change of the waist height from one
+iteration to the next are both below ``tolerance``.  ``Motion.info["knee_bound"]`` and the series
 ``knee_acceleration_rad_s2`` show the support knee's angular acceleration
 against the bound and where the bound acted.
 """
@@ -102,9 +104,11 @@ STRAIGHT_PARAMS: tuple[Param, ...] = (
     Param("probe_radius", "Probe radius", 0.001, 0.0001, 0.01, 0.0001, "m",
           "radius of the circle of candidate COG moves around the current COG (Fig. 6)", scale="length"),
     searched(Param("height_smoothing", "Height smoothing", 0.1, 0.0, 1.0, 0.01, "s",
-                   "time span of the smoothness term of Eq. 19 for the waist-height changes", scale="time"),
+                   "time span of the smoothness term of Eq. 19: of the support knee's trajectory (knee_control "
+                   "stretch) or of the waist-height changes (margin)", scale="time"),
              LateSearch(lambda: _DEFAULTS),
-             "the size-scaled span, else the shortest of 1.5, 2 and 3 times it whose plan keeps the ZMP inside"),
+             "the size-scaled span, else the shortest of 1.5, 2 and 3 times it whose plan keeps the ZMP inside, "
+             "the stretched knee first (knee_control)"),
 )
 
 SMOOTHING_FACTORS = (1.0, 1.5, 2.0, 3.0)   # height_smoothing candidates, times the size-scaled default
@@ -144,7 +148,8 @@ def run(robot: Robot, params: dict[str, Any], ctx: PlanContext) -> Motion:
     fallback: list[str] = []
     if res.diverged and mode == "stretch":
         fallback = [f"the stretched-knee height control diverged after {res.iterations_run} iterations (max ZMP "
-                    f"error {res.history[-1] * 1000:.1f} mm); planned with knee_control=margin instead (the "
+                    f"error of the last good iterate {res.history[-1] * 1000:.1f} mm); planned with "
+                    f"knee_control=margin instead (the "
                     f"support knee kept 2° from the stretched pose) — lengthen step_period or lower step_length "
                     f"for a stretched knee"]
         control, res = _height_converge(robot, start, params, ctx, "margin")

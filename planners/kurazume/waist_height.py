@@ -2,12 +2,15 @@
 acceleration.
 
 * **Reach** (Eq. 21 sets the knee straight when the hip–ankle distance
-  exceeds the stretched leg): the waist is kept low enough that a standing
-  knee keeps ``STANCE_KNEE_MIN_DEG`` and a swinging knee ``SWING_KNEE_MIN_DEG``
-  of flexion (:func:`reach_heights`, spread smoothly by :func:`smooth_cover`).
-  The knee angle is a square-root function of the hip–ankle distance at the
-  stretched pose, so touching the singular point itself makes the "huge
-  angular velocity" the paper warns of.
+  exceeds the stretched leg): the waist is kept low enough that a knee in
+  double support keeps ``STANCE_KNEE_MIN_DEG``, a swinging knee
+  ``SWING_KNEE_MIN_DEG`` and the support knee of a single support
+  ``SINGLE_KNEE_MIN_DEG`` (0: it may stretch, its height control keeping it
+  smooth, :mod:`planners.kurazume.stance_knee`) of flexion
+  (:func:`reach_heights`, spread smoothly by :func:`smooth_cover`).  The knee
+  angle is a square-root function of the hip–ankle distance at the stretched
+  pose, so a knee set from the waist height near it makes the "huge angular
+  velocity" the paper warns of.
 * **Knee acceleration** (the paper's bound ``knee_acc_max``): where a
   standing knee's second difference exceeds it, the knee trajectory is
   smoothed until it does not (:func:`bound_acceleration`), and the waist
@@ -128,8 +131,7 @@ def bound_acceleration(x: np.ndarray, bound: float, *, lower: float | None = Non
 
 
 def knee_bound_heights(robot: Robot, base: np.ndarray, q: np.ndarray, feet: dict[str, np.ndarray],
-                       support: np.ndarray, bound: float, *, phases: tuple[str, ...] = ("single", "double")
-                       ) -> np.ndarray:
+                       support: np.ndarray, bound: float) -> np.ndarray:
     """Waist-height changes (N,) [m] that give the standing knees accelerations within ``bound`` [rad/Δt²].
 
     For each leg the knee flexion is projected (:func:`bound_acceleration`);
@@ -147,7 +149,7 @@ def knee_bound_heights(robot: Robot, base: np.ndarray, q: np.ndarray, feet: dict
         flex = geo.flexion_sign * (q[:, geo.columns[geo.knee_index]] - geo.knee_straight)
         acc = np.zeros(n)
         acc[1:-1] = flex[2:] - 2 * flex[1:-1] + flex[:-2]
-        stand = (("single" in phases) & (support == side)) | (("double" in phases) & (support == "double"))
+        stand = (support == side) | (support == "double")
         if not (np.abs(acc) > bound * 1.01)[stand].any():
             continue
         bounded = bound_acceleration(flex, bound, lower=0.0)
