@@ -31,20 +31,24 @@ from gait_designer.robots.errors import KinematicsError
 from gait_designer.robots.model import Robot
 
 __all__ = [
-    "knee_angle_deg", "knee_plane_zmp", "knee_stretch_index", "knee_stretch_index_signed", "knee_torque_index",
-    "knee_torque_index_signed",
+    "knee_angle_deg", "knee_flexion", "knee_plane_zmp", "knee_stretch_index", "knee_stretch_index_signed",
+    "knee_torque_index", "knee_torque_index_signed",
 ]
 
 
-def knee_angle_deg(robot: Robot, side: str, q: np.ndarray) -> np.ndarray:
-    """The paper's knee angle ``(N,)`` [deg]: 180 stretched, smaller when bent (180° − knee flexion)."""
+def knee_flexion(robot: Robot, side: str, q: np.ndarray) -> np.ndarray:
+    """The knee flexion ``(N,)`` [rad] of leg ``side`` in the joint trajectory ``q (N, J)``: 0 stretched."""
     tree = kinematic_tree(robot)
     qq = np.asarray(q, dtype=float)
     if qq.ndim != 2 or qq.shape[1] != tree.nq_joints:
         raise KinematicsError(f"q must have shape (N, {tree.nq_joints}), got {qq.shape}")
     geo = leg_geometry(robot, side)
-    flex = geo.flexion_sign * (qq[:, geo.columns[geo.knee_index]] - geo.knee_straight)
-    return 180.0 - np.degrees(flex)
+    return geo.flexion_sign * (qq[:, geo.columns[geo.knee_index]] - geo.knee_straight)
+
+
+def knee_angle_deg(robot: Robot, side: str, q: np.ndarray) -> np.ndarray:
+    """The paper's knee angle ``(N,)`` [deg]: 180 stretched, smaller when bent (180° − knee flexion)."""
+    return 180.0 - np.degrees(knee_flexion(robot, side, q))
 
 
 def _knee_line(robot: Robot, side: str, base: np.ndarray, q: np.ndarray,

@@ -5,19 +5,12 @@ import math
 
 import numpy as np
 import pytest
+from conftest import script_module
 
 from gait_designer.planners import ParamError, plan
 from gait_designer.planners.furuta import double_support_pendulum as dsp
 
-
-def steady_lateral_excursion(p) -> float:
-    """Largest peak-to-peak lateral ZMP, from the support sole centre, over the steady single supports [m]."""
-    worst = 0.0
-    for t0, t1 in p.info["single_support_s"][1:-1]:
-        m = (p.t > t0 + 0.5 * p.dt) & (p.t < t1 - 0.5 * p.dt) & (p.support != "double")
-        side = p.support[m][0]
-        worst = max(worst, float(np.ptp(p.zmp[m, 1] - p.feet[side][m, 1])))
-    return worst
+steady_lateral_excursion = script_module("fidelity").steady_lateral_excursion   # Fig. 25's quantity
 
 
 def landing_foot_speed(p) -> float:

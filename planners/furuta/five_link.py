@@ -413,19 +413,27 @@ def five_link_from_robot(robot: Robot, support: str = "left") -> FiveLink:
 
 # ============================================================================ pinocchio cross-checks
 
-def planar_model(p: FiveLink) -> pin.Model:
-    """The lumped model as a planar pinocchio tree of ``JointModelRY`` joints (docs/planner-math.md §B1)."""
+PLANAR_PARENT = (None, 0, 1, 2, 3)   # link k's joint hangs from link PLANAR_PARENT[k]'s (the swing thigh: the trunk)
+
+
+def planar_model(p: FiveLink, *, floating: bool = False) -> pin.Model:
+    """The lumped model as a planar pinocchio tree of ``JointModelRY`` joints (docs/planner-math.md §B1), on the
+    support ankle fixed — or, with ``floating``, on a free planar root there (x and z translations first)."""
     model = pin.Model()
     model.gravity.linear = np.array([0.0, 0.0, -p.gravity])
-    parents = [0, 1, 2, 3, 4]
+    root = 0
+    for axis, joint in (("x", pin.JointModelPX()), ("z", pin.JointModelPZ())) if floating else ():
+        root = model.addJoint(root, joint, pin.SE3.Identity(), axis)
     # joint k sits at the lower end of link k; its placement is relative to the parent joint
     offsets = [np.zeros(2), p.link[0], p.link[1], np.zeros(2), p.link[3]]
+    ids: list[int] = []
     for k in range(5):
+        parent = root if PLANAR_PARENT[k] is None else ids[PLANAR_PARENT[k]]
         placement = pin.SE3(np.eye(3), np.array([offsets[k][0], 0.0, offsets[k][1]]))
-        jid = model.addJoint(parents[k], pin.JointModelRY(), placement, f"j{k + 1}")
+        jid = model.addJoint(parent, pin.JointModelRY(), placement, f"j{k + 1}")
         lever = np.array([p.com[k][0], 0.0, p.com[k][1]])
-        rot = np.diag([p.inertia[k], p.inertia[k], p.inertia[k]])
-        model.appendBodyToJoint(jid, pin.Inertia(float(p.mass[k]), lever, rot), pin.SE3.Identity())
+        model.appendBodyToJoint(jid, pin.Inertia(float(p.mass[k]), lever, np.eye(3) * p.inertia[k]), pin.SE3.Identity())
+        ids.append(jid)
     return model
 
 

@@ -2,9 +2,9 @@
 
     θ̇⁺ = [I − A⁻¹(θ) R(θ) S(θ)] θ̇⁻                                        (Eq. 5)
 
-The model is the five links of :func:`planners.furuta.five_link.planar_model`
-(a planar tree of revolute joints) on a free planar root at the support
-ankle (x and z translations), so that the support foot can leave the floor:
+The model is :func:`planners.furuta.five_link.planar_model` (the five links
+as a planar tree of revolute joints) with ``floating``: on a free planar root
+at the support ankle (x and z translations), so that the support foot can leave the floor:
 ``A`` is its mass matrix (``pin.crba``), and the contact without bouncing
 stops the swing ankle: ``R S = Eᵀ (E A⁻¹ Eᵀ)⁻¹ E`` with ``E`` the swing
 ankle's (x, z) Jacobian.  If that impulse would drive the old support ankle
@@ -19,43 +19,28 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from gait_designer.planners.furuta.five_link import FiveLink, W
+from gait_designer.planners.furuta.five_link import PLANAR_PARENT, FiveLink, W, planar_model
 from gait_designer.robots.constrained_dynamics import inelastic_velocity, mass_matrix
-
-_PARENT = (None, 0, 1, 2, 3)      # link k hangs from link _PARENT[k] (the swing thigh from the trunk, at the hip)
 
 
 def _floating_model(p: FiveLink) -> tuple[pin.Model, int]:
-    """The 5-link tree on a planar free root at the support ankle, and its swing-ankle frame id."""
-    model = pin.Model()
-    model.gravity.linear = np.array([0.0, 0.0, -p.gravity])
-    root = model.addJoint(0, pin.JointModelPX(), pin.SE3.Identity(), "x")
-    root = model.addJoint(root, pin.JointModelPZ(), pin.SE3.Identity(), "z")
-    offsets = [np.zeros(2), p.link[0], p.link[1], np.zeros(2), p.link[3]]
-    ids: list[int] = []
-    for k in range(5):
-        parent = root if _PARENT[k] is None else ids[_PARENT[k]]
-        placement = pin.SE3(np.eye(3), np.array([offsets[k][0], 0.0, offsets[k][1]]))
-        jid = model.addJoint(parent, pin.JointModelRY(), placement, f"j{k + 1}")
-        lever = np.array([p.com[k][0], 0.0, p.com[k][1]])
-        model.appendBodyToJoint(jid, pin.Inertia(float(p.mass[k]), lever, np.eye(3) * p.inertia[k]),
-                                pin.SE3.Identity())
-        ids.append(jid)
+    """The 5-link tree on a free planar root at the support ankle, and its swing-ankle frame id."""
+    model = planar_model(p, floating=True)
     ankle = pin.SE3(np.eye(3), np.array([p.link[4][0], 0.0, p.link[4][1]]))
-    return model, model.addFrame(pin.Frame("swing_ankle", ids[4], 0, ankle, pin.FrameType.OP_FRAME))
+    return model, model.addFrame(pin.Frame("swing_ankle", model.getJointId("j5"), 0, ankle, pin.FrameType.OP_FRAME))
 
 
 def _joint_coordinates(theta: np.ndarray) -> np.ndarray:
     """The tree's relative joint angles (5,) for B1 link angles ``theta (5,)`` (rates alike)."""
     phi = W * np.asarray(theta, dtype=float)          # each link's rotation about y
-    return np.array([phi[k] - (0.0 if _PARENT[k] is None else phi[_PARENT[k]]) for k in range(5)])
+    return np.array([phi[k] - (0.0 if PLANAR_PARENT[k] is None else phi[PLANAR_PARENT[k]]) for k in range(5)])
 
 
 def _link_coordinates(q: np.ndarray) -> np.ndarray:
     """B1 link angles (5,) from the tree's relative joint angles ``q (5,)`` (rates alike)."""
     phi = np.zeros(5)
     for k in range(5):
-        phi[k] = q[k] + (0.0 if _PARENT[k] is None else phi[_PARENT[k]])
+        phi[k] = q[k] + (0.0 if PLANAR_PARENT[k] is None else phi[PLANAR_PARENT[k]])
     return W * phi
 
 

@@ -61,6 +61,7 @@ from gait_designer.planners.kurazume.rectification import smoothing_band
 from gait_designer.planners.kurazume.waist_height import bound_acceleration, leg_distance, leg_points
 from gait_designer.robots import Robot
 from gait_designer.robots.ik import leg_geometry
+from gait_designer.robots.indices import knee_flexion
 from gait_designer.robots.rotations import quat_to_matrix
 
 SOFT_WIDTH = np.radians(2.0)                        # [rad] a knee comes to the stretched pose over this
@@ -104,12 +105,6 @@ def flexion_of_distance(robot: Robot, side: str, distance: np.ndarray, *, signed
         return f
     d_max = geo.reach_max
     return np.where(d > d_max, -np.sqrt(2 * d_max * np.maximum(d - d_max, 0.0) / (L1 * L2)), f)
-
-
-def flexion(robot: Robot, side: str, q: np.ndarray) -> np.ndarray:
-    """(N,) knee flexion [rad] of leg ``side`` in the joint trajectory ``q (N,J)``."""
-    geo = leg_geometry(robot, side)
-    return geo.flexion_sign * (q[:, geo.columns[geo.knee_index]] - geo.knee_straight)
 
 
 def soft_stretch(x: np.ndarray, width: float = 0.0) -> np.ndarray:
@@ -196,7 +191,7 @@ class StanceKnee:
         """(N,) the support knee's flexion in ``q`` in single support, NaN in double support."""
         out = np.full(self.n, np.nan)
         for seg in self.segments:
-            out[seg.frames] = flexion(self.robot, seg.side, q[seg.frames])
+            out[seg.frames] = knee_flexion(self.robot, seg.side, q[seg.frames])
         return out
 
     def raised(self, base: np.ndarray, dz: np.ndarray) -> np.ndarray:
@@ -243,7 +238,7 @@ class StanceKnee:
         for seg in self.segments:
             fr = seg.frames
             hip, ankle = leg_points(self.robot, seg.side, base[fr], self.feet[seg.side][fr])
-            f = flexion(self.robot, seg.side, q[fr])
+            f = knee_flexion(self.robot, seg.side, q[fr])
             self.residual[fr] = np.linalg.norm(hip - ankle, axis=1) - leg_distance(self.robot, seg.side, f)
 
     def heights(self, base: np.ndarray) -> np.ndarray:

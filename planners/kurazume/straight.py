@@ -77,7 +77,7 @@ from gait_designer.planners.kurazume.sway import (
     start_walk,
 )
 from gait_designer.robots import Robot
-from gait_designer.robots.indices import knee_angle_deg
+from gait_designer.robots.indices import knee_angle_deg, knee_flexion
 
 REACH_WARN = 1e-4         # [m] a start farther than this from the legs' reach is reported
 
@@ -215,7 +215,7 @@ def support_knee_acceleration(robot: Robot, q: np.ndarray, leg_of: np.ndarray, d
     taken from the leg ``leg_of (N,)`` names (the bound ``knee_acc_max`` applies to it)."""
     out = np.zeros(q.shape[0])
     for side in SIDES:
-        f = np.radians(180.0 - knee_angle_deg(robot, side, q))
+        f = knee_flexion(robot, side, q)
         acc = np.zeros_like(f)
         acc[1:-1] = (f[2:] - 2 * f[1:-1] + f[:-2]) / (dt * dt)
         out = np.where(leg_of == side, acc, out)

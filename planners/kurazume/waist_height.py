@@ -28,6 +28,7 @@ from gait_designer.planners.common.footsteps import SIDES
 from gait_designer.planners.kurazume.rectification import smoothing_band
 from gait_designer.robots import LegGeometry, Robot
 from gait_designer.robots.ik import leg_geometry
+from gait_designer.robots.indices import knee_flexion
 from gait_designer.robots.rotations import quat_to_matrix, yaw_matrix
 
 STANCE_KNEE_MIN_DEG = 2.0   # [deg] the waist stays low enough that a knee in double support keeps this flexion
@@ -146,7 +147,7 @@ def knee_bound_heights(robot: Robot, base: np.ndarray, q: np.ndarray, feet: dict
     n = base.shape[0]
     dz = np.zeros(n)
     for side, geo in _waist_legs(robot):
-        flex = geo.flexion_sign * (q[:, geo.columns[geo.knee_index]] - geo.knee_straight)
+        flex = knee_flexion(robot, side, q)
         acc = np.zeros(n)
         acc[1:-1] = flex[2:] - 2 * flex[1:-1] + flex[:-2]
         stand = (support == side) | (support == "double")

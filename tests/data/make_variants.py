@@ -123,15 +123,20 @@ def _box_stl(path: Path, size: tuple[float, float, float]) -> None:
     trimesh.creation.box(extents=size).export(path)
 
 
-def package_meshes(folder: Path) -> ET.Element:
-    root = _load()
-    _drop_soles(root)
-    _box_stl(folder / "meshes" / "foot_plate.stl", (0.075, 0.06, 0.006))
+def _foot_meshes(root: ET.Element, filename: str) -> None:
+    """Both feet's collision geometry replaced by the mesh ``filename``."""
     for side in SIDES:
         foot = next(link for link in root.findall("link") if link.get("name") == f"{side}_foot")
         geometry = foot.find("collision").find("geometry")
         geometry.clear()
-        ET.SubElement(geometry, "mesh", filename="package://mk3_variant/meshes/foot_plate.stl")
+        ET.SubElement(geometry, "mesh", filename=filename)
+
+
+def package_meshes(folder: Path) -> ET.Element:
+    root = _load()
+    _drop_soles(root)
+    _box_stl(folder / "meshes" / "foot_plate.stl", (0.075, 0.06, 0.006))
+    _foot_meshes(root, "package://mk3_variant/meshes/foot_plate.stl")
     root.set("name", "package_meshes")
     return root
 
@@ -159,11 +164,7 @@ def backward_root(folder: Path) -> ET.Element:
     _drop_soles(root)
     _root_link(root, xyz="0 0 0", rpy="0 0 3.141592653589793")
     _box_dae_y_up(folder / "meshes" / "foot_plate.dae", (0.075, 0.06, 0.006))
-    for side in SIDES:
-        foot = next(link for link in root.findall("link") if link.get("name") == f"{side}_foot")
-        geometry = foot.find("collision").find("geometry")
-        geometry.clear()
-        ET.SubElement(geometry, "mesh", filename="meshes/foot_plate.dae")
+    _foot_meshes(root, "meshes/foot_plate.dae")
     root.set("name", "backward_root")
     return root
 
