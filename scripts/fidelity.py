@@ -188,6 +188,10 @@ ROWS: tuple[Reproduction, ...] = (
     Reproduction(f"{K} Sec. IV", "straight-legged: the support knee's largest angular acceleration",
                  "limited to 500 rad/s²", lambda s: s.kurazume["straight"].info["knee_bound"]["largest_rad_s2"],
                  "rad/s²", "≤ 500 rad/s²", lambda v: v <= 500.0, 0),
+    Reproduction(f"{K} Sec. IV", "straight-legged: multi-body ZMP moved by ΔH's forced bend at the bound",
+                 "\"huge angular velocity\" at the stretched knee",
+                 lambda s: 1000 * s.kurazume["straight"].info["knee_bound"]["zmp_shift_at_bound_m"], "mm",
+                 "> 3 e_th (6 mm)", lambda v: v > 6.0, 1),
     Reproduction(f"{K} Sec. V", "straight-legged: iterations until the ZMP error and the waist height settle",
                  "100 iterations run", lambda s: float(s.kurazume["straight"].metrics["iterations_run"]), "",
                  "< 100", lambda v: v < 100, 0),
@@ -247,9 +251,10 @@ def fidelity_markdown(measured: list[tuple[Reproduction, float]], *, dt: float) 
               "are not published); the Metrics panel and the summary show both.",
               "- Furuta Fig. 26's sole→toe transition at 0.45 s of Mk.4's single support: the paper does not give "
               "that walk's period; at Mk.4's default 0.5 s per step ours comes at 0.28 s.",
-              "- Kurazume Sec. IV's knee acceleration bound at work: with Eq. 19's smoothness on the support knee "
-              "(planners/kurazume/stance_knee.py) the knee stays under the 500 rad/s² bound, which therefore does "
-              "not act at the paper's settings; it acts from about 90 rad/s² down (tests/test_straight.py)."]
+              "- Kurazume Sec. IV's knee acceleration bound at work: the converged knee stays under the 500 rad/s² "
+              "bound, because ΔH's forced bend made at the bound moves the multi-body ZMP several times "
+              "e_th (the two Sec. IV rows; planners/kurazume/knee_bound.py); bounds from about 90 rad/s² down act "
+              "(tests/test_straight.py)."]
     return "\n".join(lines) + "\n"
 
 

@@ -11,6 +11,7 @@ from gait_designer.planners.common.params import resolve
 from gait_designer.planners.common.presets import parse_preset
 from gait_designer.planners.errors import ParamError
 from gait_designer.planners.kurazume.cog_probes import probe_moves
+from gait_designer.planners.kurazume.knee_bound import forced_bend, forced_bend_zmp_shift
 from gait_designer.planners.kurazume.straight import PLANNER
 from gait_designer.planners.kurazume.sway import start_walk
 from gait_designer.planners.kurazume.sway_compensation import natural_sway_width
@@ -128,6 +129,28 @@ def test_the_knee_acceleration_is_reported_against_the_bound_and_a_binding_bound
     assert np.abs(tight.series["knee_acceleration_rad_s2"]).max() <= 1.1 * round(0.6 * peak)
     for idx in _single_supports(tight, np.ones(tight.n, dtype=bool)):
         assert tight.series["knee_angle_deg"][idx].max() >= 179.5
+
+
+def test_the_forced_bend_at_the_bound_moves_the_zmp_beyond_e_th(paper):
+    """Sec. IV's bound is for ΔH forcing a stretched knee down: that bend, taken as quick as 500 rad/s² allows
+    (Eq. 20's δ for ΔH, a Gaussian of peak acceleration a_max), moves HOAP-1's multi-body ZMP by several e_th,
+    so the converged plan, whose ZMP error is below e_th, keeps its knee under the bound."""
+    robot, _, straight, _ = paper
+    delta, sigma = forced_bend(robot, "left", straight.params["delta_h"], 500.0)
+    geo = leg_distance(robot, "left", np.zeros(1))[0]
+    assert leg_distance(robot, "left", np.full(1, delta))[0] == pytest.approx(geo - straight.params["delta_h"],
+                                                                               rel=1e-3)
+    t = np.arange(-400, 401) * 1e-4
+    f = delta * np.exp(-0.5 * (t / sigma) ** 2)
+    assert np.abs(np.diff(f, 2)).max() / 1e-8 == pytest.approx(500.0, rel=1e-3)
+    shift = straight.info["knee_bound"]["zmp_shift_at_bound_m"]
+    assert shift > 3 * straight.params["e_th"]
+    assert straight.metrics["zmp_error_max_m"] < straight.params["e_th"]
+    assert straight.info["knee_bound"]["largest_rad_s2"] < 500.0
+    # half the bound moves the ZMP about half as far: the shift is the knee's, not the window's
+    half = forced_bend_zmp_shift(robot, straight.base, straight.q, straight.feet, straight.support, straight.dt,
+                                 delta_h=straight.params["delta_h"] / 4, acc_max=250.0)
+    assert 0.25 * shift < half < 0.75 * shift
 
 
 def test_fig12_convergent_calculation_reduces_the_zmp_error_despite_the_height_changes(paper):

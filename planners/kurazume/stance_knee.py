@@ -44,8 +44,9 @@ peaks near 90 rad/s², under the paper's 500 rad/s² bound: with Eq. 19's
 smoothness on the knee the huge velocity does not arise.  Taken whole and
 left to the 500 rad/s² bound alone, the ΔH jumps reach the bound (498
 rad/s²) and the convergent calculation diverges after 53 iterations (the
-multi-body ZMP 13.5 mm off its reference); bounds that bind (below 90
-rad/s²) still give a stretched knee.
+multi-body ZMP 13.5 mm off its reference): ΔH's bend at the bound alone
+moves the ZMP 12 mm (:mod:`planners.kurazume.knee_bound`).  Bounds that bind
+(below 90 rad/s²) still give a stretched knee.
 
 Lengths in metres, angles in radians.
 """

@@ -50,7 +50,9 @@ Convergence (``Motion.converged``): the rectification (e_g; with ``"margin"``
 also its vertical part) and the change of the waist height from one
 iteration to the next are both below ``tolerance``.  ``Motion.info["knee_bound"]`` and the series
 ``knee_acceleration_rad_s2`` show the support knee's angular acceleration
-against the bound and where the bound acted.
+against the bound and where the bound acted; ``info["knee_bound"]["zmp_shift_at_bound_m"]`` how far ΔH's
+forced bend at the bound would move the multi-body ZMP (:mod:`planners.kurazume.knee_bound`: why the
+converged knee stays under it).
 """
 from __future__ import annotations
 
@@ -61,12 +63,12 @@ import numpy as np
 
 from gait_designer.planners.common.context import PlanContext
 from gait_designer.planners.common.default_search import LateSearch, scaled_param, searched, searched_defaults
-from gait_designer.planners.common.footsteps import SIDES
 from gait_designer.planners.common.gait import Motion
 from gait_designer.planners.common.params import Param
 from gait_designer.planners.common.planner import Planner
 from gait_designer.planners.kurazume.convergent import ConvergenceResult, WalkState, converge, solve_motion
 from gait_designer.planners.kurazume.height_control import KNEE_CONTROLS, HeightControl, height_control
+from gait_designer.planners.kurazume.knee_bound import forced_bend_zmp_shift, support_knee_acceleration
 from gait_designer.planners.kurazume.sway import (
     CONVERGENCE_PARAMS,
     WALK_PARAMS,
@@ -77,7 +79,7 @@ from gait_designer.planners.kurazume.sway import (
     start_walk,
 )
 from gait_designer.robots import Robot
-from gait_designer.robots.indices import knee_angle_deg, knee_flexion
+from gait_designer.robots.indices import knee_angle_deg
 
 REACH_WARN = 1e-4         # [m] a start farther than this from the legs' reach is reported
 
@@ -203,23 +205,14 @@ def _comparison(robot: Robot, start: KurazumeStart, state: WalkState, control: H
             "knee_bound": {"bound_rad_s2": control.bound / fs.dt ** 2,
                            "largest_rad_s2": float(np.abs(acc).max()),
                            "at_s": float(fs.t[int(np.argmax(np.abs(acc)))]),
-                           "frames_bounded_last_iteration": int(control.bounded.sum())},
+                           "frames_bounded_last_iteration": int(control.bounded.sum()),
+                           "zmp_shift_at_bound_m": forced_bend_zmp_shift(
+                               robot, state.base, state.q, fs.feet, fs.support, fs.dt, delta_h=control.delta_h,
+                               acc_max=control.bound / fs.dt ** 2)},
             "zmp_error_without_rectification_m": float(np.linalg.norm(plain.zmp - tr.zmp, axis=1).max())}
     series = {"zmp_unrectified_x": plain.zmp[:, 0], "zmp_unrectified_y": plain.zmp[:, 1],
               "knee_acceleration_rad_s2": acc, "knee_bound_active": control.bounded.astype(float)}
     return info, series
-
-
-def support_knee_acceleration(robot: Robot, q: np.ndarray, leg_of: np.ndarray, dt: float) -> np.ndarray:
-    """(N,) the support knee's angular acceleration [rad/s²]: each knee's second difference over ``dt`` [s]²,
-    taken from the leg ``leg_of (N,)`` names (the bound ``knee_acc_max`` applies to it)."""
-    out = np.zeros(q.shape[0])
-    for side in SIDES:
-        f = knee_flexion(robot, side, q)
-        acc = np.zeros_like(f)
-        acc[1:-1] = (f[2:] - 2 * f[1:-1] + f[:-2]) / (dt * dt)
-        out = np.where(leg_of == side, acc, out)
-    return out
 
 
 _DEFAULTS = searched_defaults("straight", smoothing_candidates, specs=lambda: PLANNER.params, run=lambda: PLANNER.run)
