@@ -37,7 +37,7 @@ from gait_designer.app.streaming import MotionStream
 from gait_designer.planners import GaitPlan, Progress
 from gait_designer.planners.common.planner import Planner
 from gait_designer.planners.errors import PlanCancelled, PlannerError
-from gait_designer.robots import Robot, load_robot
+from gait_designer.robots import Robot, load_robot, preload_kernels
 
 _HEADER = struct.Struct("<Q")
 
@@ -241,7 +241,9 @@ class _Child:
             self.jobs.put(None)
 
     def run(self, stdin: BinaryIO) -> None:
-        """Plan the jobs one at a time until the input closes."""
+        """Plan the jobs one at a time until the input closes (the compiled kernels load meanwhile: this process
+        plans many times)."""
+        preload_kernels(background=True)
         threading.Thread(target=self.read, args=(stdin,), daemon=True).start()
         while True:
             frame = self.jobs.get()

@@ -4,8 +4,11 @@ The public API is the names below and the public modules (``model``,
 ``servos``, ``geometry``, ``catalog``, ``rotations``, ``kinematics``,
 ``ik``, ``zmp``, ``dynamics``, ``indices``, ``walk_quantities``, ``errors``,
 ``constants``), each listing its names in ``__all__``.  The numerical
-kernels behind them live in the private subpackage ``robots._kernels``.
+kernels behind them live in the private subpackage ``robots._kernels``;
+:func:`preload_kernels` switches a long-lived process to their compiled form
+(``robots._kernels.compiled``).
 """
+from gait_designer.robots._kernels.compiled import preload as preload_kernels
 from gait_designer.robots.constants import GRAVITY
 from gait_designer.robots.dynamics import (
     InverseDynamics,
@@ -44,4 +47,6 @@ __all__ = [
     "knee_angle_deg", "knee_stretch_index", "knee_torque_index",
     # rotations
     "base_pose", "matrix_to_quat", "quat_to_matrix", "yaw_matrix",
+    # the compiled kernels
+    "preload_kernels",
 ]

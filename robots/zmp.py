@@ -33,10 +33,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gait_designer.robots._kernels.finite_differences import second_derivative
+from gait_designer.robots._kernels import compiled
+from gait_designer.robots._kernels.finite_differences import check_step, second_derivative
 from gait_designer.robots._kernels.forward import coms
 from gait_designer.robots._kernels.link_terms import link_terms, plane_zmp
-from gait_designer.robots._kernels.tree import kinematic_tree
+from gait_designer.robots._kernels.tree import check_inputs, kinematic_tree
 from gait_designer.robots.constants import GRAVITY
 from gait_designer.robots.errors import KinematicsError
 from gait_designer.robots.model import Robot
@@ -67,16 +68,19 @@ def multibody_zmp(robot: Robot, base: np.ndarray, q: np.ndarray, dt: float, *, p
     Kurazume Eqs. 7–8 with the full rotational terms of every link (see the
     module docstring); the floor is the plane z = ``plane_z`` [m].
     """
-    tree = kinematic_tree(robot)
-    t = link_terms(tree, base, q, dt, per_link=False, scratch=True)
-    zmp = plane_zmp(tree.mass[t["ids"]], t["com"], t["com_acc"], t["momentum_rate_sum"], tree.gravity, plane_z)
-    return np.ascontiguousarray(zmp.T)
+    return zmp_and_com(robot, base, q, dt, plane_z=plane_z)[0]
 
 
 def zmp_and_com(robot: Robot, base: np.ndarray, q: np.ndarray, dt: float, *,
                 plane_z: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """:func:`multibody_zmp` ``(N, 2)`` and the centre of mass ``(N, 3)`` [m] from one pass of kinematics."""
     tree = kinematic_tree(robot)
+    if compiled.enabled():
+        from gait_designer.robots._kernels import compiled_zmp
+
+        b, qq = check_inputs(tree, base, q)
+        return compiled_zmp.zmp_com(compiled_zmp.tree_arrays(tree), tree.gravity, b, qq, check_step(dt),
+                                    float(plane_z))
     t = link_terms(tree, base, q, dt, per_link=False, scratch=True)
     m = tree.mass[t["ids"]]
     zmp = plane_zmp(m, t["com"], t["com_acc"], t["momentum_rate_sum"], tree.gravity, plane_z)

@@ -31,6 +31,7 @@ from typing import Any, Protocol
 from gait_designer.app.errors import ClusterError
 from gait_designer.app.explore.robot_bundle import unpacked_source
 from gait_designer.app.explore.rows import Design, design_row, error_row
+from gait_designer.robots import preload_kernels
 
 TASK_RETRIES = 2               # extra runs of a task that raised on a worker
 CONNECT_TIMEOUT_S = 5.0        # [s] to reach the scheduler
@@ -98,8 +99,8 @@ _SET_UP = False
 
 
 def worker_setup() -> None:
-    """Make this process a plain numeric worker, once: one BLAS/OpenMP thread, and glibc's malloc keeping freed
-    memory up to 32 MiB.
+    """Make this process a plain numeric worker, once: one BLAS/OpenMP thread, the compiled kernels
+    (:func:`gait_designer.robots.preload_kernels`), and glibc's malloc keeping freed memory up to 32 MiB.
 
     One thread: the workers already fill the cores, and sums taken in the same order on every worker give the
     same digits (a 4-thread BLAS and a 1-thread one differ in the last bits, which the convergent calculation
@@ -113,6 +114,7 @@ def worker_setup() -> None:
     from threadpoolctl import threadpool_limits
 
     threadpool_limits(1)
+    preload_kernels()          # a worker plans many times: the compiled kernels, loaded before the first
     try:
         import ctypes
 

@@ -20,6 +20,8 @@ Modules:
 * :mod:`.walk_dynamics` — inverse dynamics of a walk with the ground's wrench on the soles;
 * :mod:`.knee` — KSI and KTI from poses and link terms;
 * :mod:`.leg_geometry`, :mod:`.leg_analytic`, :mod:`.leg_numeric` — the leg IK solvers.
+* :mod:`.compiled`, :mod:`.jit`, :mod:`.compiled_leg`, :mod:`.compiled_zmp` — the analytic leg IK and the
+  multi-body ZMP compiled by numba (used once loaded; the numpy kernels above stay the reference).
 
 Nothing here is public API: names and signatures may change with the callers.
 """

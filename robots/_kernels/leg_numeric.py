@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from gait_designer.robots._kernels import compiled
 from gait_designer.robots._kernels import stacked as bt
 from gait_designer.robots._kernels.forward import frames_from_joints, joint_poses, world_axis
 from gait_designer.robots._kernels.leg_analytic import solve_analytic, wrap_angle
@@ -133,6 +134,18 @@ def solve_numeric(geo: LegGeometry, tree: KinematicTree, base_R: np.ndarray, bas
     return wrap_angle(q), short
 
 
+def _solve_compiled(geo: LegGeometry, Rr: np.ndarray, pr: np.ndarray, R_t: np.ndarray,
+                    p_t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`.leg_analytic.solve_analytic` of the targets in the root's frame, compiled (:mod:`.compiled_leg`)."""
+    from gait_designer.robots._kernels import compiled_leg
+
+    n = p_t.shape[1]
+    q, short = np.empty((6, n)), np.empty(n)
+    compiled_leg.solve(*compiled_leg.leg_constants(geo), *(np.ascontiguousarray(a, dtype=float)
+                                                          for a in (Rr, pr, R_t, p_t)), q, short)
+    return q, short
+
+
 def solve_leg(geo: LegGeometry, tree: KinematicTree, base_R: np.ndarray, base_p: np.ndarray,
               qT: np.ndarray, R_t: np.ndarray, p_t: np.ndarray, q_init: np.ndarray | None,
               max_iter: int = 80) -> tuple[np.ndarray, np.ndarray]:
@@ -148,6 +161,8 @@ def solve_leg(geo: LegGeometry, tree: KinematicTree, base_R: np.ndarray, base_p:
         else:
             R, p = joint_poses(tree, base_R, base_p, qT, tree.closure([geo.root_id]))
             Rr, pr = R[geo.root_id], p[geo.root_id]
+        if compiled.enabled():
+            return _solve_compiled(geo, Rr, pr, R_t, p_t)
         R_loc = bt.mtm(Rr, R_t)
         p_loc = bt.mtv(Rr, p_t - pr)
         return solve_analytic(geo, R_loc, p_loc)
