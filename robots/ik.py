@@ -35,6 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gait_designer.robots._kernels import compiled
 from gait_designer.robots._kernels import stacked as bt
 from gait_designer.robots._kernels.forward import joint_poses, quat_matrix, total_com
 from gait_designer.robots._kernels.leg_geometry import LegGeometry, leg_geometry, leg_of
@@ -215,8 +216,7 @@ def com_ik(robot: Robot, com: np.ndarray, feet: Mapping[str, np.ndarray], *, bas
     for _ in range(max(1, int(max_iter))):
         qT, short = solve_legs(robot, tree, base_R, bp, rest, targets, q_prev)
         q_prev = qT
-        R, p = joint_poses(tree, base_R, bp, qT)
-        c = total_com(tree, R, p)
+        c = _com(tree, base_R, bp, qT)
         err = cT - c
         if np.abs(err).max() < tol:
             break
@@ -241,6 +241,16 @@ def com_ik(robot: Robot, com: np.ndarray, feet: Mapping[str, np.ndarray], *, bas
     base[:, :3] = bp.T
     base[:, 3:] = matrix_to_quat(rot)
     return base, np.ascontiguousarray(qT.T), short
+
+
+def _com(tree: KinematicTree, base_R: np.ndarray, base_p: np.ndarray, qT: np.ndarray) -> np.ndarray:
+    """The centre of mass ``(3, N)`` of frames-last poses (compiled when the kernels are loaded)."""
+    if compiled.enabled():
+        from gait_designer.robots._kernels import compiled_zmp
+
+        return compiled_zmp.total_com(compiled_zmp.tree_arrays(tree), base_R, base_p, qT)
+    R, p = joint_poses(tree, base_R, base_p, qT)
+    return total_com(tree, R, p)
 
 
 def _zero_pose_com_offset(tree: KinematicTree, rest: np.ndarray) -> np.ndarray:

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from kin_cases import get_robot, random_base, random_q, robot_params, smooth_motion
+from kin_cases import get_robot, random_base, random_q, robot_params, smooth_motion, standing_feet
 
 from gait_designer.planners import plan
 from gait_designer.robots._kernels import compiled
-from gait_designer.robots.ik import leg_ik, whole_body_ik
-from gait_designer.robots.kinematics import frame_poses
+from gait_designer.robots.ik import com_ik, leg_ik, whole_body_ik
+from gait_designer.robots.kinematics import center_of_mass, frame_poses
 from gait_designer.robots.rotations import base_pose
 from gait_designer.robots.zmp import multibody_zmp, zmp_and_com
 
@@ -63,6 +63,20 @@ def test_compiled_leg_ik_equals_the_numpy_kernels(name, kernels):
         assert (ref.shortfall > 0).any()
         np.testing.assert_allclose(fast.q, ref.q, rtol=0, atol=1e-9)
         np.testing.assert_allclose(fast.shortfall, ref.shortfall, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("name", robot_params())
+def test_compiled_com_ik_equals_the_numpy_kernels(name, kernels):
+    """Kurazume's step 2 (the waist for a COG trajectory): the compiled centre of mass in its iteration."""
+    robot = get_robot(name)
+    geo, feet = standing_feet(robot, 40)
+    com = center_of_mass(robot, base_pose(np.tile([0.0, 0.0, -geo["left"].sole_p0[2]], (40, 1))),
+                         np.zeros((40, robot.dof)))
+    com[:, 0] += np.linspace(-0.01, 0.01, 40)
+    com[:, 2] -= np.linspace(0.01, 0.03, 40)
+    (b0, q0, _), (b1, q1, _) = _both(kernels, lambda: com_ik(robot, com, feet))
+    np.testing.assert_allclose(b1, b0, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(q1, q0, rtol=0, atol=1e-9)
 
 
 def test_compiled_kernels_give_the_same_plan(kernels):

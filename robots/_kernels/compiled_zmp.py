@@ -309,6 +309,81 @@ def zmp_com(arrays: tuple[np.ndarray, ...], gravity: float, base: np.ndarray, q:
     return zmp, total
 
 
+@njit(cache=True)
+def _com_frames(parents, kinds, place_R, place_p, ident, axis, axis_index, axis_sign, columns, mass, lever,
+                base_R, base_p, q, cq, sq, total):
+    """The centre of mass ``total (3, N)`` of the poses of waist ``base_R (3, 3, N)``, ``base_p (3, N)`` and
+    joints ``q (J, N)`` (frames last, as ``forward.joint_poses`` takes them)."""
+    nb, M = parents.shape[0], mass.sum()
+    R, p, A = np.zeros((nb, 3, 3)), np.zeros((nb, 3)), np.empty((3, 3))
+    R[0, 0, 0] = R[0, 1, 1] = R[0, 2, 2] = 1.0
+    for t in range(base_p.shape[1]):
+        c0 = c1 = c2 = 0.0
+        for j in range(1, nb):
+            col = columns[j]
+            par = 0 if kinds[j] == 1 else parents[j]
+            for i in range(3):
+                for k in range(3):
+                    if kinds[j] == 1:
+                        A[i, k] = (place_R[j, i, 0] * base_R[0, k, t] + place_R[j, i, 1] * base_R[1, k, t]
+                                   + place_R[j, i, 2] * base_R[2, k, t])
+                    elif ident[j]:
+                        A[i, k] = R[par, i, k]
+                    else:
+                        A[i, k] = (R[par, i, 0] * place_R[j, 0, k] + R[par, i, 1] * place_R[j, 1, k]
+                                   + R[par, i, 2] * place_R[j, 2, k])
+                if kinds[j] == 1:
+                    p[j, i] = (place_R[j, i, 0] * base_p[0, t] + place_R[j, i, 1] * base_p[1, t]
+                               + place_R[j, i, 2] * base_p[2, t] + place_p[j, i])
+                else:
+                    p[j, i] = (p[par, i] + R[par, i, 0] * place_p[j, 0] + R[par, i, 1] * place_p[j, 1]
+                               + R[par, i, 2] * place_p[j, 2])
+            k = axis_index[j]
+            if kinds[j] == 2 and k >= 0:
+                c, sn = cq[col, t], sq[col, t] * axis_sign[j]
+                k1, k2 = (k + 1) % 3, (k + 2) % 3
+                for i in range(3):
+                    R[j, i, k] = A[i, k]
+                    R[j, i, k1] = A[i, k1] * c + A[i, k2] * sn
+                    R[j, i, k2] = A[i, k2] * c - A[i, k1] * sn
+            elif kinds[j] == 2:
+                _general_pose(j, cq[col, t], sq[col, t], axis, A, R)
+            else:
+                for i in range(3):
+                    if kinds[j] == 3:
+                        p[j, i] += (A[i, 0] * axis[j, 0] + A[i, 1] * axis[j, 1] + A[i, 2] * axis[j, 2]) * q[col, t]
+                    R[j, i, 0], R[j, i, 1], R[j, i, 2] = A[i, 0], A[i, 1], A[i, 2]
+            if mass[j] > 0:
+                m = mass[j]
+                c0 += m * (p[j, 0] + R[j, 0, 0] * lever[j, 0] + R[j, 0, 1] * lever[j, 1] + R[j, 0, 2] * lever[j, 2])
+                c1 += m * (p[j, 1] + R[j, 1, 0] * lever[j, 0] + R[j, 1, 1] * lever[j, 1] + R[j, 1, 2] * lever[j, 2])
+                c2 += m * (p[j, 2] + R[j, 2, 0] * lever[j, 0] + R[j, 2, 1] * lever[j, 1] + R[j, 2, 2] * lever[j, 2])
+        total[0, t], total[1, t], total[2, t] = c0 / M, c1 / M, c2 / M
+
+
+@njit
+def _general_pose(j, c, s, axis, A, R):
+    """R_j = A Rot(axis_j) for a joint axis that is no coordinate axis (Rodrigues)."""
+    x, y, z = axis[j, 0], axis[j, 1], axis[j, 2]
+    v = 1.0 - c
+    E = ((c + x * x * v, x * y * v - z * s, x * z * v + y * s),
+         (y * x * v + z * s, c + y * y * v, y * z * v - x * s),
+         (z * x * v - y * s, z * y * v + x * s, c + z * z * v))
+    for i in range(3):
+        for m in range(3):
+            R[j, i, m] = A[i, 0] * E[0][m] + A[i, 1] * E[1][m] + A[i, 2] * E[2][m]
+
+
+def total_com(arrays: tuple[np.ndarray, ...], base_R: np.ndarray, base_p: np.ndarray, qT: np.ndarray) -> np.ndarray:
+    """Centre of mass ``(3, N)`` [m] of waist poses ``base_R (3, 3, N)``, ``base_p (3, N)`` and joints
+    ``qT (J, N)`` (``forward.total_com`` of ``forward.joint_poses``); ``arrays`` from :func:`tree_arrays`."""
+    q = np.ascontiguousarray(qT, dtype=float)
+    out = np.empty((3, q.shape[1]))
+    _com_frames(*arrays[:11], np.ascontiguousarray(base_R, dtype=float), np.ascontiguousarray(base_p, dtype=float),
+                q, np.cos(q), np.sin(q), out)
+    return out
+
+
 def warm_up() -> None:
     """Load (or compile) the kernels on a tiny input."""
     parents = np.array([0, 0, 1], dtype=np.int64)
@@ -319,3 +394,4 @@ def warm_up() -> None:
               np.array([-1, -1, 0], dtype=np.int64), np.array([0.0, 1.0, 1.0]), z3, eye * 0.01)
     base = np.tile([0.0, 0, 0, 1, 0, 0, 0], (4, 1))
     zmp_com(arrays, 9.81, base, np.zeros((4, 1)), 0.01)
+    total_com(arrays, np.repeat(np.eye(3)[:, :, None], 4, axis=2), np.zeros((3, 4)), np.zeros((1, 4)))
