@@ -39,6 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from gait_designer.robots._kernels import compiled
 from gait_designer.robots._kernels import stacked as bt
 from gait_designer.robots._kernels.finite_differences import check_step, first_derivative, second_derivative
 from gait_designer.robots._kernels.forward import joint_poses, quat_matrix
@@ -51,6 +52,7 @@ from gait_designer.robots._kernels.walk_dynamics import (
     shared_at_cops,
     split_wrench,
     walk_inverse_dynamics,
+    walk_inverse_dynamics_compiled,
 )
 from gait_designer.robots.errors import KinematicsError
 from gait_designer.robots.model import Robot
@@ -172,6 +174,8 @@ def inverse_dynamics(robot: Robot, base: np.ndarray, q: np.ndarray, dt: float, s
     module docstring; default: the ZMP of the ground wrench itself).
     """
     tree, b, qq, dt, sup, zz = check_walk_inputs(robot, base, q, dt, support, feet, zmp)
+    if compiled.enabled():
+        return InverseDynamics(*walk_inverse_dynamics_compiled(robot, tree, b, qq, dt, sup, zz))
     terms = link_terms(tree, b, qq, dt, scratch=True)
     return InverseDynamics(*walk_inverse_dynamics(robot, tree, terms, dt, sup, zz))
 

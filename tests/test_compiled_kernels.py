@@ -8,6 +8,7 @@ from kin_cases import get_robot, random_base, random_q, robot_params, smooth_mot
 
 from gait_designer.planners import plan
 from gait_designer.robots._kernels import compiled
+from gait_designer.robots.dynamics import inverse_dynamics
 from gait_designer.robots.ik import com_ik, leg_ik, whole_body_ik
 from gait_designer.robots.kinematics import center_of_mass, frame_poses
 from gait_designer.robots.rotations import base_pose
@@ -79,9 +80,30 @@ def test_compiled_com_ik_equals_the_numpy_kernels(name, kernels):
     np.testing.assert_allclose(q1, q0, rtol=0, atol=1e-9)
 
 
+@pytest.mark.parametrize("name", robot_params())
+def test_compiled_inverse_dynamics_equals_the_numpy_kernels(name, kernels):
+    """The joint torques and the feet's wrenches of a walk-like motion in all three phases, the double support
+    split at a given ZMP and at the wrench's own."""
+    robot = get_robot(name)
+    base, q, _, _ = smooth_motion(np.random.default_rng(9), robot.dof, dt=0.01, duration=1.5)
+    n = base.shape[0]
+    support = ["left"] * (n // 3) + ["double"] * (n // 3) + ["right"] * (n - 2 * (n // 3))
+    _, feet = standing_feet(robot, n)
+    for zmp in (None, np.column_stack([np.linspace(-0.01, 0.01, n), np.zeros(n)])):
+        ref, fast = _both(kernels, lambda: inverse_dynamics(robot, base, q, 0.01, support, feet, zmp))
+        np.testing.assert_allclose(fast.tau, ref.tau, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(fast.qdot, ref.qdot, rtol=0, atol=1e-12)
+        for side in ("left", "right"):
+            np.testing.assert_allclose(fast.wrenches[side], ref.wrenches[side], rtol=0, atol=1e-9)
+
+
 def test_compiled_kernels_give_the_same_plan(kernels):
     """A whole plan (the convergent calculation iterates IK and ZMP) is the same with either kernel set."""
     ref, fast = _both(kernels, lambda: plan("mk3", "sway", {"n_steps": 4}))
+    assert fast.metrics.keys() == ref.metrics.keys()
+    for key, value in ref.metrics.items():
+        if isinstance(value, float) and key != "plan_time_s":
+            assert fast.metrics[key] == pytest.approx(value, rel=1e-7, abs=1e-9), key
     np.testing.assert_allclose(fast.q, ref.q, rtol=0, atol=1e-9)
     np.testing.assert_allclose(fast.zmp, ref.zmp, rtol=0, atol=1e-9)
     np.testing.assert_allclose(fast.com, ref.com, rtol=0, atol=1e-9)

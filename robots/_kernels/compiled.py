@@ -1,4 +1,5 @@
-"""When the compiled kernels (:mod:`.compiled_leg`, :mod:`.compiled_zmp`) are used instead of numpy's.
+"""When the compiled kernels (:mod:`.compiled_leg`, :mod:`.compiled_zmp`, :mod:`.compiled_dynamics`) are used
+instead of numpy's.
 
 Their entry points are cached on disk (:mod:`.jit`): compiled once per machine (about 20 s), next to the
 installed sources or, where those cannot be written, in numba's per-user cache
@@ -51,8 +52,9 @@ def preload(*, background: bool = False) -> None:
     with _LOCK:
         if _STATE["loaded"]:
             return
-        from gait_designer.robots._kernels import compiled_leg, compiled_zmp
+        from gait_designer.robots._kernels import compiled_dynamics, compiled_leg, compiled_zmp
 
         compiled_zmp.warm_up()
         compiled_leg.warm_up()
+        compiled_dynamics.warm_up()
         _STATE["loaded"] = True

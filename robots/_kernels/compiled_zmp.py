@@ -384,14 +384,18 @@ def total_com(arrays: tuple[np.ndarray, ...], base_R: np.ndarray, base_p: np.nda
     return out
 
 
-def warm_up() -> None:
-    """Load (or compile) the kernels on a tiny input."""
-    parents = np.array([0, 0, 1], dtype=np.int64)
+def warm_up_arrays() -> tuple[np.ndarray, ...]:
+    """A three-body tree (universe, waist, one revolute joint) in :func:`tree_arrays`' layout, for warming up."""
     eye = np.tile(np.eye(3), (3, 1, 1))
     z3 = np.zeros((3, 3))
-    arrays = (parents, np.array([0, 1, 2], dtype=np.int64), eye, z3, np.ones(3, dtype=np.bool_),
-              np.array([[0.0, 0, 1]] * 3), np.array([-1, -1, 2], dtype=np.int64), np.ones(3),
-              np.array([-1, -1, 0], dtype=np.int64), np.array([0.0, 1.0, 1.0]), z3, eye * 0.01)
+    return (np.array([0, 0, 1], dtype=np.int64), np.array([0, 1, 2], dtype=np.int64), eye, z3,
+            np.ones(3, dtype=np.bool_), np.array([[0.0, 0, 1]] * 3), np.array([-1, -1, 2], dtype=np.int64),
+            np.ones(3), np.array([-1, -1, 0], dtype=np.int64), np.array([0.0, 1.0, 1.0]), z3, eye * 0.01)
+
+
+def warm_up() -> None:
+    """Load (or compile) the kernels on a tiny input."""
+    arrays = warm_up_arrays()
     base = np.tile([0.0, 0, 0, 1, 0, 0, 0], (4, 1))
     zmp_com(arrays, 9.81, base, np.zeros((4, 1)), 0.01)
     total_com(arrays, np.repeat(np.eye(3)[:, :, None], 4, axis=2), np.zeros((3, 4)), np.zeros((1, 4)))

@@ -158,3 +158,37 @@ def walk_inverse_dynamics(robot: Robot, tree: KinematicTree, terms: Mapping[str,
     return (np.ascontiguousarray(tau.T), np.ascontiguousarray(terms["q_dot"].T),
             {side: np.ascontiguousarray(w.T) for side, w in wr.items()})
 
+
+
+def walk_inverse_dynamics_compiled(robot: Robot, tree: KinematicTree, base: np.ndarray, q: np.ndarray, dt: float,
+                                   support: Sequence[str], zmp: np.ndarray | None
+                                   ) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+    """:func:`walk_inverse_dynamics` with the compiled passes (:mod:`.compiled_dynamics`); the validated
+    ``base (N, 7)``, ``q (N, J)`` instead of the link terms.  The same rule for the feet's wrenches."""
+    from gait_designer.robots._kernels import compiled_dynamics
+
+    fids = [robot.legs[side].frame_id for side in SIDES]
+    soles = tuple((int(tree.frame_parent[f]), np.asarray(tree.frame_p[f], dtype=float)) for f in fids)
+    F, M, P, U, qd, S, total = compiled_dynamics.body_wrenches(tree, np.ascontiguousarray(base),
+                                                               np.ascontiguousarray(q), dt, soles)
+    force = total[:, :3]
+    moment_o = total[:, 3:] + np.cross(P[:, 1], force)
+    sup = np.asarray(support, dtype=object)
+    n = base.shape[0]
+    wr = {side: np.zeros((n, 6)) for side in SIDES}
+    for k, side in enumerate(SIDES):
+        m = sup == side
+        wr[side][m, :3] = force[m]
+        wr[side][m, 3:] = moment_o[m] - np.cross(S[m, k], force[m])
+    dbl = sup == "double"
+    if dbl.any():
+        at = None if zmp is None else zmp[dbl]
+        fl, nl, fr, nr = split_wrench(force[dbl], moment_o[dbl], S[dbl, 0], S[dbl, 1], at)
+        wr["left"][dbl, :3], wr["left"][dbl, 3:] = fl, nl
+        wr["right"][dbl, :3], wr["right"][dbl, 3:] = fr, nr
+    for k, side in enumerate(SIDES):
+        body = soles[k][0]
+        F[:, body] -= wr[side][:, :3]
+        M[:, body] -= wr[side][:, 3:] + np.cross(S[:, k] - P[:, 1], wr[side][:, :3])
+    tau = compiled_dynamics.joint_forces(tree, F, M, P, U)
+    return tau, qd, wr
