@@ -37,6 +37,8 @@ from gait_designer.app.worker import PlanningPool
 from gait_designer.planners.common.presets import MAX_PRESET_BYTES
 from gait_designer.planners.errors import UnknownPlannerError
 
+SHARED_PLANS = 48      # finished plans every tab can be answered from (about 0.3 MB each on Mk.3, 1 MB on HOAP-1)
+
 
 class DesignerServer:
     """A running designer: the viser server, the planning and simulation pools, the playback ticker and the sessions.
@@ -57,7 +59,7 @@ class DesignerServer:
             raise UnknownPlannerError(f"unknown planner '{planner}'; use one of: {', '.join(self.planners)}")
         planners.get_planner(planner)
         self.default_planner = planner
-        self.pool = PlanningPool(workers, processes=processes)
+        self.pool = PlanningPool(workers, processes=processes, shared_plans=SHARED_PLANS)
         self.simulator = SimulationPool(processes=processes)
         self.ticker = Ticker()
         presets = {name: p for name, p in builtin_presets().items() if p.planner in self.planners}

@@ -9,6 +9,8 @@ Rules (each session is one ``key``):
 * at most ``workers`` plans run at once (default: the number of cores, at most 2);
 * background requests (:meth:`PlanningPool.submit_background`: the points of
   a tab's Explore sweep or search) run only when no tab's own request waits;
+* a request whose plan is in the shared cache (``shared_plans`` > 0, :mod:`app.plan_cache`: the same robot,
+  planner and values, asked by any tab) is answered from it at once;
 * a request superseded while running is cancelled through the planner's
   ``cancel`` event if it is in its iterative stage (or has run longer than
   ``patience`` seconds); otherwise it finishes, its result is still shown
@@ -38,6 +40,7 @@ from typing import Any
 
 from gait_designer import planners
 from gait_designer.app.keyed_queue import LatestPerKey, wait_for_work
+from gait_designer.app.plan_cache import PlanCache
 from gait_designer.app.plan_process import PlannerProcess
 from gait_designer.app.streaming import MotionStream
 from gait_designer.planners import GaitPlan, Progress
@@ -82,7 +85,7 @@ class PlanningPool:
     """Worker threads that run :func:`planners.plan` for many sessions; see the module docstring."""
 
     def __init__(self, workers: int | None = None, *, patience: float = 1.0, stream_interval: float = 0.3,
-                 plan_fn: Callable[..., Any] | None = None, processes: bool = False):
+                 plan_fn: Callable[..., Any] | None = None, processes: bool = False, shared_plans: int = 0):
         cores = os.cpu_count() or 1
         self.workers = max(1, min(int(workers) if workers else min(2, cores), cores))
         self.patience = float(patience)
@@ -92,6 +95,7 @@ class PlanningPool:
         # one planning process per worker thread, started here so that a failure to start one shows at once
         self._children = [PlannerProcess(stream_interval=self.stream_interval) for _ in range(self.workers)] \
             if self.processes else []
+        self.shared = PlanCache(shared_plans)
         self._cond = threading.Condition()
         self._queue: LatestPerKey[PlanRequest] = LatestPerKey()
         self._background: LatestPerKey[PlanRequest] = LatestPerKey()
@@ -108,10 +112,19 @@ class PlanningPool:
 
     # -- public ------------------------------------------------------------
     def submit(self, key: Hashable, request: PlanRequest) -> None:
-        """Queue ``request`` for ``key``, replacing its pending request and superseding its running one."""
+        """Queue ``request`` for ``key``, replacing its pending request and superseding its running one; a plan
+        already in the shared cache is delivered at once instead."""
+        cached = self.shared.get(request.robot, request.planner, request.values)
         with self._cond:
             if self._stopping:
                 return
+            if cached is not None:
+                self._drop(key)
+                self.completed += 1
+        if cached is not None:
+            safe_call(request.on_result, cached, True, request.seq)
+            return
+        with self._cond:
             self._queue.put(key, request, take_turn=False)
             if self._refine.pop(key, None) is not None:
                 self.cancelled += 1
@@ -146,13 +159,17 @@ class PlanningPool:
     def forget(self, key: Hashable) -> None:
         """Drop ``key``'s pending request and cancel its running one (a tab that closed)."""
         with self._cond:
-            self._queue.remove(key)
+            self._drop(key)
             self._background.remove(key)
-            self._refine.pop(key, None)
-            job = self._running.get(key)
-            if job is not None:
-                job.superseded = True
-                job.cancel.set()
+
+    def _drop(self, key: Hashable) -> None:
+        """Drop ``key``'s pending and queued requests and cancel its running one.  Holds the lock."""
+        self._queue.remove(key)
+        self._refine.pop(key, None)
+        job = self._running.get(key)
+        if job is not None:
+            job.superseded = True
+            job.cancel.set()
 
     def busy(self, key: Hashable) -> bool:
         """Whether ``key`` has a request waiting or running."""
@@ -281,6 +298,7 @@ class PlanningPool:
                 else:
                     job.stage = "quick"       # single stage: allowed to finish unless it runs long
             result = self._plan(job, spec, req.values, stream=req.stream, child=child)
+            self.shared.put(req.robot, req.planner, req.values, result)
             self.completed += 1
             safe_call(req.on_result, result, True, req.seq)
         except PlanCancelled:

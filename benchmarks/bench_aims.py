@@ -4,14 +4,18 @@
 
 Each row: the measured median and p95, aim / median (≥ 1 is met) and earlier / median (the speed-up since the
 figures below were taken, on the same 2-core machine).  The kinematics rows time the per-frame pinocchio loop in
-the same run (``benchmarks.bench_kinematics.loop``), so a noisy machine still gives a fair ratio.  The LIPM-QP
-comparison walk and the 30-tab server load are not measured here (``python -m benchmarks.bench_server``).
+the same run (``benchmarks.bench_kinematics.loop``), so a noisy machine still gives a fair ratio; the walk of
+``benchmarks.bench_lipm`` is timed against the LIPM-QP generator in the same run (its aim: half that time), and
+the server rows run ``benchmarks.bench_server`` (one tab; then 30 tabs × 2 edits/s, ``--server-seconds``, with
+every tab stepping through ten shared step lengths, and again each through its own).  The plans run with the
+compiled kernels (``benchmarks/__init__``); the cold rows start fresh processes, which do not load them.
 
 Earlier figures (``EARLIER``), medians on a quiet machine: kinematics core (leg IK + multi-body ZMP, 1000 frames)
 9.6 ms on mk3 and 11.2 ms on hoap1; warm plans at mk3 defaults — sway 107 ms, straight 1.5 s, vip 45 ms,
 final-states 39 ms, double-support 39 ms, multiphase 98 ms, preview 85 ms; hoap1 at the paper's settings (the two
 Kurazume presets) — conventional 151 ms, straight-legged 3.4 s; the first sway plan in a process 0.47 s;
-``gait-designer plan`` for mk3 sway as a fresh process 0.96 s wall.
+``gait-designer plan`` for mk3 sway as a fresh process 0.96 s wall; the walk of ``bench_lipm`` by sway 86 ms;
+the server under 30 tabs × 2 edits/s, p95 to the next traces 1.1 s, with edits left unanswered.
 """
 from __future__ import annotations
 
@@ -30,7 +34,8 @@ PRESETS = Path(__file__).resolve().parent.parent / "static" / "presets"
 PLANNERS = ("sway", "straight", "vip", "final-states", "double-support", "multiphase", "preview")
 EARLIER = {"kinematics mk3": 9.6e-3, "kinematics hoap1": 11.2e-3, "sway": 0.107, "straight": 1.5, "vip": 0.045,
            "final-states": 0.039, "double-support": 0.039, "multiphase": 0.098, "preview": 0.085,
-           "hoap1 conventional": 0.151, "hoap1 straight-legged": 3.4, "first sway plan": 0.47, "fresh cli": 0.96}
+           "hoap1 conventional": 0.151, "hoap1 straight-legged": 3.4, "first sway plan": 0.47, "fresh cli": 0.96,
+           "walk": 0.086, "server load": 1.1}
 
 
 @dataclass(frozen=True)
@@ -107,8 +112,41 @@ def _cli(repeat: int) -> tuple[float, float]:
     return samples[len(samples) // 2], samples[-1]
 
 
-def aims(repeat: int) -> tuple[list[Aim], dict[str, float]]:
-    """The aims (each measured when its row is printed) and the pinocchio loop's medians [s] per robot."""
+def _walk(repeat: int) -> tuple[Aim, Aim, dict[str, float]]:
+    """The walk of ``bench_lipm``: sway against its aim and against half the LIPM-QP generator's time."""
+    from benchmarks.bench_lipm import AIM_S, measure
+
+    m = measure(max(5, repeat))
+    fixed = lambda: (m["sway"], m["sway_p95"])  # noqa: E731
+    return (Aim("the walk (mk3, 10 steps): sway plan + joint table", AIM_S, fixed, EARLIER["walk"]),
+            Aim("the walk: sway ≤ ½ LIPM-QP + IK (same run)", 0.5 * m["lipm"], fixed), m)
+
+
+def _server(seconds: float) -> tuple[list[Aim], list[str]]:
+    """One tab's slider edit to the first traces; 30 tabs × 2 edits/s (shared values, then each its own)."""
+    from benchmarks.bench_server import _pct, latency, load
+
+    first, _ = latency("sway", 20)
+    out = [Aim("server: slider edit → first traces, one tab", 0.05, lambda: (_median(first), _pct(first, 0.95)))]
+    notes = []
+    for distinct in (False, True):
+        r = load("sway", 30, seconds, 2.0, distinct=distinct)
+        lat = r["latencies"] or [float("nan")]
+        label = "each tab its own values" if distinct else "ten shared values"
+        out.append(Aim(f"server: 30 tabs × 2 edits/s, {label} (p95 ≤ aim)", 0.3,
+                       lambda lat=lat: (_pct(lat, 0.95), _pct(lat, 0.95)), EARLIER["server load"]))
+        notes.append(f"{label}: edits {r['edits']}, answered {len(r['latencies'])}, not in time {r['missed']}, "
+                     f"errors {r['errors']}, memory {r['rss_before']:.0f} → {r['rss_after']:.0f} MB "
+                     f"({r['rss_closed']:.0f} MB once the tabs closed)")
+    return out, notes
+
+
+def _median(values: list[float]) -> float:
+    return sorted(values)[len(values) // 2] if values else float("nan")
+
+
+def aims(repeat: int, server_seconds: float = 60.0) -> tuple[list[Aim], dict[str, float], list[str]]:
+    """The aims (each measured when its row is printed), the pinocchio loop's medians [s] per robot, notes."""
     out, loops = [], {}
     for name in ("mk3", "hoap1"):
         fast, slow = _kinematics(name, repeat)
@@ -123,18 +161,28 @@ def aims(repeat: int) -> tuple[list[Aim], dict[str, float]]:
     out.append(Aim("hoap1 conventional preset", 0.1, lambda: _preset("conventional", 3), EARLIER["hoap1 conventional"]))
     out.append(Aim("hoap1 straight-legged preset", 0.5, lambda: _preset("straight", 3),
                    EARLIER["hoap1 straight-legged"]))
+    walk, walk_lipm, m = _walk(repeat)
+    out += [walk, walk_lipm]
+    notes = [f"the walk's multi-body ZMP error: sway {m['sway_error'] * 1e3:.2f} mm (aim ≤ 0.2), LIPM-QP + IK "
+             f"{m['lipm_error'] * 1e3:.2f} mm; LIPM-QP + IK {m['lipm'] * 1e3:.0f} ms, "
+             f"{m['lipm'] / m['sway']:.2f}× sway"]
     warm = _warm_plan("mk3", "sway", {}, max(3, repeat // 3))[0]
     out.append(Aim("first sway plan in a process (aim 2 × warm)", 2 * warm, lambda: _fresh(FIRST_PLAN, 3),
                    EARLIER["first sway plan"]))
     out.append(Aim("gait-designer plan, mk3 sway, fresh process", 0.8, lambda: _cli(3), EARLIER["fresh cli"]))
-    return out, loops
+    if server_seconds > 0:
+        rows, server_notes = _server(server_seconds)
+        out += rows
+        notes += server_notes
+    return out, loops, notes
 
 
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=15)
+    ap.add_argument("--server-seconds", type=float, default=60.0, help="length of each server load (0: no server rows)")
     args = ap.parse_args(argv)
-    rows_aims, loops = aims(args.repeat)
+    rows_aims, loops, notes = aims(args.repeat, args.server_seconds)
     rows = []
     for a in rows_aims:
         t0 = time.perf_counter()
@@ -149,6 +197,8 @@ def main(argv: list[str] | None = None) -> None:
                 rows)
     print("pinocchio per-frame loop, same run (ms, 1000 frames): "
           + ", ".join(f"{k} {v * 1000:.0f}" for k, v in loops.items()))
+    for note in notes:
+        print(note)
 
 
 if __name__ == "__main__":

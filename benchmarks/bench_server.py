@@ -14,7 +14,7 @@ The server runs in a child process (``app.server.start_server`` on
 127.0.0.1, an OS-chosen port), the tabs are websocket clients in this one.
 
     python -m benchmarks.bench_server [--planners sway,straight] [--samples 20]
-                                      [--sessions 30] [--seconds 60] [--rate 2] [--skip-load]
+                                      [--sessions 30] [--seconds 60] [--rate 2] [--skip-load] [--distinct]
 """
 from __future__ import annotations
 
@@ -187,8 +187,10 @@ def latency(planner: str, samples: int, *, toy: bool = False) -> tuple[list[floa
         server.stop()
 
 
-def load(planner: str, sessions: int, seconds: float, rate: float, *, toy: bool = False) -> dict:
-    """Many tabs editing at ``rate`` Hz for ``seconds``: latencies, errors, memory."""
+def load(planner: str, sessions: int, seconds: float, rate: float, *, toy: bool = False,
+         distinct: bool = False) -> dict:
+    """Many tabs editing at ``rate`` Hz for ``seconds``: latencies, errors, memory.  The tabs step through ten
+    step lengths (a class moving the same slider), or with ``distinct`` each tab through its own."""
     server = ChildServer("mk3", planner, toy=toy)
     tabs: list[FakeTab] = []
     probes: list[Probe] = []
@@ -219,7 +221,8 @@ def load(planner: str, sessions: int, seconds: float, rate: float, *, toy: bool 
                 if now < next_t:
                     time.sleep(next_t - now)
                 t0 = time.perf_counter()
-                probe.tab.set_value("Step length", 0.03 + 0.002 * ((n + k) % 10) + 0.001)
+                own = 0.0001 * (k + 1) if distinct else 0.0
+                probe.tab.set_value("Step length", 0.03 + 0.002 * ((n + k) % 10) + 0.001 + own)
                 n += 1
                 next_t += period
                 t_trace = probe.wait("trace", t0, max(0.0, next_t - time.perf_counter()) + 5 * period)
@@ -258,6 +261,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--seconds", type=float, default=60.0)
     parser.add_argument("--rate", type=float, default=2.0)
     parser.add_argument("--skip-load", action="store_true")
+    parser.add_argument("--distinct", action="store_true",
+                        help="every tab edits to values of its own (no plan another tab made can answer it)")
     parser.add_argument("--toy", action="store_true", help="use the test stand-in planner (plumbing only)")
     args = parser.parse_args(sys.argv[1:] if argv is None and __name__ == "__main__" else (argv or []))
     from gait_designer.planners import available_planners
@@ -280,8 +285,9 @@ def main(argv: list[str] | None = None) -> None:
     if args.skip_load or not names:
         return
     name = names[0]
-    print(f"load: {args.sessions} tabs × {args.rate:g} edits/s × {args.seconds:g} s, planner {name}")
-    r = load(name, args.sessions, args.seconds, args.rate, toy=args.toy)
+    print(f"load: {args.sessions} tabs × {args.rate:g} edits/s × {args.seconds:g} s, planner {name}, "
+          f"{'each tab its own values' if args.distinct else 'ten values shared by the tabs'}")
+    r = load(name, args.sessions, args.seconds, args.rate, toy=args.toy, distinct=args.distinct)
     lat = r["latencies"]
     print(f"  edits {r['edits']}, answered {len(lat)}, not answered in time {r['missed']}, errors {r['errors']}")
     if lat:

@@ -716,3 +716,43 @@ def test_the_export_follows_the_compensation_checkbox(tab):
         tab.wait_simulation(90)
     with_ff, without = (json.loads(data) for _, data in sent)
     assert not np.allclose(np.asarray(with_ff["frames"]), np.asarray(without["frames"]))
+
+
+def test_pool_answers_a_request_another_tab_made_from_the_shared_plans(monkeypatch):
+    """A class moves the same slider to the same value: the second tab's request is answered from the plan the
+    first one made, at once, and a different value is planned."""
+    _toy_planner.install(monkeypatch)
+    robot = load_robot("mk3")
+    pool = PlanningPool(1, patience=10.0, shared_plans=4)
+    log: list = []
+    try:
+        pool.submit("a", _toy_request(robot, 1, log, delay=0.2, step_length=0.03))
+        wait_until(pool.idle)
+        t0 = time.monotonic()
+        pool.submit("b", _toy_request(robot, 1, log, delay=0.2, step_length=0.03))
+        assert time.monotonic() - t0 < 0.1 and len(log) == 2 and log[1][1] is True
+        assert log[1][2] == log[0][2] and pool.shared.hits == 1
+        pool.submit("b", _toy_request(robot, 2, log, delay=0.0, step_length=0.04))
+        wait_until(pool.idle)
+        assert len(log) == 3 and log[2][2]["step_length"] == pytest.approx(0.04) and pool.shared.hits == 1
+        other = load_robot("mk4")                                   # another robot is another plan
+        pool.submit("c", _toy_request(other, 1, log, delay=0.0, step_length=0.03))
+        wait_until(pool.idle)
+        assert pool.shared.hits == 1 and len(pool.shared) == 3
+    finally:
+        pool.shutdown()
+
+
+def test_shared_plans_keep_the_most_recently_used():
+    from gait_designer.app.plan_cache import PlanCache
+
+    robot = load_robot("mk3")
+    cache = PlanCache(2)
+    plans = [_toy_planner.plan(robot, "toy", {"step_length": 0.01 * k}) for k in range(3)]
+    for k in range(2):
+        cache.put(robot, "toy", {"step_length": 0.01 * k}, plans[k])
+    assert cache.get(robot, "toy", {"step_length": 0.0}) is plans[0]        # 0 is now the most recent
+    cache.put(robot, "toy", {"step_length": 0.02}, plans[2])
+    assert cache.get(robot, "toy", {"step_length": 0.01}) is None
+    assert cache.get(robot, "toy", {"step_length": 0.0}) is plans[0]
+    assert PlanCache(0).get(robot, "toy", {}) is None
