@@ -334,8 +334,7 @@ class Panel:
         self._set_quiet(self.time, round(time, 2))
         self.metrics.content = mv.metrics_markdown(plan, robot)
         self.warnings.content = mv.warnings_markdown(plan)
-        self.plots.show(plan, pinned)
-        self.plots.set_time(time)
+        self.plots.show(plan, pinned, time=time)
         if pinned is not None:
             self.compare.content = mv.compare_markdown(plan, pinned)
         self.status.content = mv.status_markdown(plan, final=final) if newest else \

@@ -28,6 +28,7 @@ from gait_designer.planners.common.support_polygon import (
     support_margin,
     support_polygon,
 )
+from gait_designer.robots import body_poses
 
 if TYPE_CHECKING:
     from gait_designer.robots import Robot
@@ -148,6 +149,7 @@ class JointKinematics:
         import pinocchio as pin
 
         self._pin = pin
+        self.robot = robot
         self.model = robot.model
         self.data = self.model.createData()
         self.joint_names = tuple(robot.joint_names)
@@ -174,8 +176,13 @@ class JointKinematics:
         return pos, axes
 
     def positions(self, base: np.ndarray, q: np.ndarray, frames: np.ndarray) -> np.ndarray:
-        """(len(frames),J,3) joint origins for the selected frames of ``base`` (N,7), ``q`` (N,J)."""
-        return np.array([self.joints(base[i], q[i])[0] for i in frames]).reshape(len(frames), len(self.joint_ids), 3)
+        """(len(frames),J,3) joint origins for the selected frames of ``base`` (N,7), ``q`` (N,J) (the batched
+        forward kinematics of :func:`gait_designer.robots.body_poses`, all frames at once)."""
+        frames = np.asarray(frames, dtype=int)
+        if frames.size == 0:
+            return np.zeros((0, len(self.joint_ids), 3))
+        _, p = body_poses(self.robot, np.asarray(base, dtype=float)[frames], np.asarray(q, dtype=float)[frames])
+        return p[:, self.joint_ids]
 
 
 def _joint_axis(joint_model: Any) -> np.ndarray:

@@ -26,6 +26,7 @@ import numpy as np
 import viser
 
 from gait_designer.app import planview as pv
+from gait_designer.app.per_plan import per_plan
 from gait_designer.planners import GaitPlan
 from gait_designer.robots import Robot
 
@@ -200,17 +201,59 @@ class Plots:
         """Keys of the charts the shown plan has data for."""
         return [k for k, h in self.handles.items() if h.visible]
 
-    def show(self, plan: GaitPlan, pinned: GaitPlan | None = None) -> None:
-        """Draw ``plan`` (and ``pinned`` dashed) in every chart it has data for."""
+    def show(self, plan: GaitPlan, pinned: GaitPlan | None = None, *, time: float | None = None) -> None:
+        """Draw ``plan`` (and ``pinned`` dashed) in every chart it has data for, the playback marker at ``time``
+        [s] (default: where it is; each chart's data goes to the browser once).  Without a pinned plan or a
+        physics check the charts' data is computed once per plan (:mod:`app.per_plan`)."""
         self._plan, self._pinned = plan, pinned
+        if time is not None:
+            self._time = float(time)
+        up = self._up
+        if pinned is None and self._sim is None:
+            charts = per_plan(plan, ("charts", id(self.robot), self.max_points), lambda: self._charts(plan, None))
+        else:
+            charts = self._charts(plan, pinned)
+        for spec in CHARTS:
+            h = self.handles[spec.key]
+            chart = charts[spec.key]
+            if chart is None:
+                h.visible = False
+                continue
+            series, base, labels, ranges = chart
+            self._base[spec.key] = (base, len(base[0]))
+            data = base + (self._marker(base[0]),)
+            scales = {"x": up.Scale(time=False, auto=False, range=ranges[0]),
+                      "y": up.Scale(auto=False, range=ranges[1]),
+                      "now": up.Scale(auto=False, range=(0.02, 1.0))}
+            if labels != self._labels.get(spec.key):
+                order = h.order
+                h.remove()
+                with self.container:
+                    h = self.handles[spec.key] = self.gui.add_uplot(
+                        data=data, series=series, title=spec.title, order=order, aspect=1.6,
+                        scales=scales, axes=(up.Axis(), up.Axis(), up.Axis(scale="now", show=False)))
+                self._labels[spec.key] = labels
+            else:
+                h.data = data
+                if ranges != self._ranges.get(spec.key):
+                    h.scales = scales
+                if not h.visible:
+                    h.visible = True
+            self._ranges[spec.key] = ranges
+        self._note.content = ("Hover a chart to read values; drag to zoom, double-click to reset. "
+                              "The thin red line is the playback time." +
+                              ("  Dashed grey: the pinned plan." if pinned is not None else ""))
+
+    def _charts(self, plan: GaitPlan, pinned: GaitPlan | None) -> dict[str, tuple | None]:
+        """Per chart: (series, (t, *curves) sampled, labels, (x range, y range)), or None without data."""
         up = self._up
         idx = pv.decimation(plan.n, self.max_points)
         t = np.asarray(plan.t, dtype=float)[idx]
+        out: dict[str, tuple | None] = {}
         for spec in CHARTS:
-            h = self.handles[spec.key]
             curves = spec.curves(plan, self.robot)
             if not curves:
-                h.visible = False
+                out[spec.key] = None
                 continue
             if pinned is not None and spec.pinned is not None:
                 extra = spec.pinned(pinned, self.robot) or []
@@ -228,31 +271,10 @@ class Plots:
                 series.append(s)
             series.append(up.Series(label="now", stroke="rgba(225,25,25,0.7)", width=1.0, scale="now",
                                     points=up.Series_Points(show=False)))
-            self._base[spec.key] = (tuple([t] + [_finite(s) for s in sampled]), len(t))
-            data = self._base[spec.key][0] + (self._marker(t),)
-            labels = tuple(c[0] for c in curves)
-            ranges = (axis_range(t), axis_range(*self._base[spec.key][0][1:], pad=0.06))
-            scales = {"x": up.Scale(time=False, auto=False, range=ranges[0]),
-                      "y": up.Scale(auto=False, range=ranges[1]),
-                      "now": up.Scale(auto=False, range=(0.02, 1.0))}
-            if labels != self._labels.get(spec.key):
-                order = h.order
-                h.remove()
-                with self.container:
-                    h = self.handles[spec.key] = self.gui.add_uplot(
-                        data=data, series=tuple(series), title=spec.title, order=order, aspect=1.6,
-                        scales=scales, axes=(up.Axis(), up.Axis(), up.Axis(scale="now", show=False)))
-                self._labels[spec.key] = labels
-            else:
-                h.data = data
-                if ranges != self._ranges.get(spec.key):
-                    h.scales = scales
-                if not h.visible:
-                    h.visible = True
-            self._ranges[spec.key] = ranges
-        self._note.content = ("Hover a chart to read values; drag to zoom, double-click to reset. "
-                              "The thin red line is the playback time." +
-                              ("  Dashed grey: the pinned plan." if pinned is not None else ""))
+            base = tuple([t] + [_finite(s) for s in sampled])
+            out[spec.key] = (tuple(series), base, tuple(c[0] for c in curves),
+                             (axis_range(t), axis_range(*base[1:], pad=0.06)))
+        return out
 
     def set_simulated(self, cop: Callable[[np.ndarray], np.ndarray | None] | None, *, redraw: bool = True) -> None:
         """Show a physics check's COP in the ZMP charts: ``cop(t)`` gives (len(t), 2) [m] (None: remove it).

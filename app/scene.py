@@ -32,6 +32,7 @@ import viser
 from viser.extras import ViserUrdf
 
 from gait_designer.app import planview as pv
+from gait_designer.app.per_plan import per_plan
 from gait_designer.app.plots import margin_of
 from gait_designer.app.urdf_view import Poses, UrdfPoser, robot_urdf
 from gait_designer.planners import GaitPlan
@@ -172,6 +173,10 @@ class PlanScene:
 
     # -- preparation (no scene calls) --------------------------------------
     def _prepare(self, plan: GaitPlan) -> _PlanData:
+        """The plan's :class:`_PlanData` on this robot's URDF (computed once per plan, :mod:`app.per_plan`)."""
+        return per_plan(plan, ("scene", id(self.robot), self._urdf_joints), lambda: self._compute(plan))
+
+    def _compute(self, plan: GaitPlan) -> _PlanData:
         robot = self.robot
         q_plan = np.asarray(plan.q, dtype=float)
         q_urdf = pv.reorder_columns(q_plan, pv.column_map(tuple(plan.joint_names), self._urdf_joints))
@@ -258,43 +263,53 @@ class PlanScene:
         self._points("cur_bad", "/current/joint_limits", np.zeros((0, 3)), VIOLATION, size=r * 2.2, visible=False)
 
     def _draw_plan(self, d: _PlanData) -> None:
-        plan = d.plan
-        robot = self.robot
         if "cur_zmp" not in self._nodes:
             self._make_markers()
+        g = per_plan(d.plan, ("traces", id(self.robot)), lambda: self._trace_geometry(d))
         for side, color in (("left", LEFT), ("right", RIGHT)):
+            verts, faces, count = g[f"fp_{side}"]
+            self._mesh(f"fp_{side}", f"/footprints/{side}", verts, faces, color, opacity=0.45, visible=count > 0)
+        for key, name, colors, thickness in (("fp_outline", "/footprints/outline", None, 1.5),
+                                             ("zmp_ref", "/traces/zmp_ref", ZMP_REF, 2.0),
+                                             ("zmp", "/traces/zmp", None, 3.0), ("com", "/traces/com", COM, 2.5),
+                                             ("com_floor", "/traces/com_floor", COM_FLOOR, 1.5)):
+            segs, seg_colors = g[key]
+            self._lines(key, name, segs, np.array(colors, np.uint8) if seg_colors is None else seg_colors,
+                        thickness=thickness)
+        pts = g["violations"]
+        self._points("violations", "/traces/violations", pts, VIOLATION, size=self._marker_radius * 0.8,
+                     visible=len(pts) > 0)
+
+    def _trace_geometry(self, d: _PlanData) -> dict[str, Any]:
+        """The footprints, traces and limit markers of ``d`` on this robot, as they are sent (once per plan)."""
+        plan, robot = d.plan, self.robot
+        g: dict[str, Any] = {}
+        for side in ("left", "right"):
             feet = [f for f in d.footprints if f.side == side]
-            verts, faces = _sole_mesh(feet, robot.sole_length, robot.sole_width, _FLOOR_LIFT["footprints"])
-            self._mesh(f"fp_{side}", f"/footprints/{side}", verts, faces, color, opacity=0.45, visible=len(feet) > 0)
+            g[f"fp_{side}"] = (*_sole_mesh(feet, robot.sole_length, robot.sole_width, _FLOOR_LIFT["footprints"]),
+                               len(feet))
         outline = _sole_outlines(d.footprints, robot.sole_length, robot.sole_width, _FLOOR_LIFT["footprints"] + 1e-4)
         colors = np.array([LEFT if f.side == "left" else RIGHT for f in d.footprints for _ in range(4)], dtype=np.uint8)
-        self._lines("fp_outline", "/footprints/outline", outline,
-                    np.repeat(colors[:, None, :], 2, axis=1) if len(outline) else np.array(LEFT, np.uint8),
-                    thickness=1.5)
+        g["fp_outline"] = (outline, np.repeat(colors[:, None, :], 2, axis=1) if len(outline) else
+                           np.array(LEFT, np.uint8))
         idx = pv.decimation(plan.n, MAX_TRACE_POINTS)
-        zmp_ref = _lift(np.asarray(plan.zmp_ref)[idx], _FLOOR_LIFT["zmp_ref"])
-        self._lines("zmp_ref", "/traces/zmp_ref", pv.polyline_segments(zmp_ref), np.array(ZMP_REF, np.uint8),
-                    thickness=2.0)
-        zmp = _lift(np.asarray(plan.zmp)[idx], _FLOOR_LIFT["zmp"])
-        segs = pv.polyline_segments(zmp)
+        g["zmp_ref"] = (pv.polyline_segments(_lift(np.asarray(plan.zmp_ref)[idx], _FLOOR_LIFT["zmp_ref"])), None)
+        segs = pv.polyline_segments(_lift(np.asarray(plan.zmp)[idx], _FLOOR_LIFT["zmp"]))
         outside = d.margin[idx] < 0
         seg_bad = outside[:-1] | outside[1:]
         seg_colors = np.where(seg_bad[:, None, None], np.array(VIOLATION, dtype=np.uint8),
                               np.array(ZMP, dtype=np.uint8)).astype(np.uint8)
-        seg_colors = np.broadcast_to(seg_colors, segs.shape).copy()
-        self._lines("zmp", "/traces/zmp", segs, seg_colors, thickness=3.0)
+        g["zmp"] = (segs, np.broadcast_to(seg_colors, segs.shape).copy())
         com = np.asarray(plan.com)[idx]
-        self._lines("com", "/traces/com", pv.polyline_segments(com), np.array(COM, np.uint8), thickness=2.5)
-        self._lines("com_floor", "/traces/com_floor", pv.polyline_segments(_lift(com[:, :2], _FLOOR_LIFT["com_floor"])),
-                    np.array(COM_FLOOR, np.uint8), thickness=1.5)
+        g["com"] = (pv.polyline_segments(com), None)
+        g["com_floor"] = (pv.polyline_segments(_lift(com[:, :2], _FLOOR_LIFT["com_floor"])), None)
         bad_frames = np.flatnonzero(d.bad_joints.any(axis=1))
-        pts = np.zeros((0, 3))
+        g["violations"] = np.zeros((0, 3))
         if len(bad_frames):
             bad_frames = bad_frames[pv.decimation(len(bad_frames), MAX_VIOLATION_FRAMES)]
             pos = self._kin.positions(np.asarray(plan.base), _plan_q_robot(plan, self.robot), bad_frames)
-            pts = pos[d.bad_joints[bad_frames]]
-        self._points("violations", "/traces/violations", pts, VIOLATION, size=self._marker_radius * 0.8,
-                     visible=len(pts) > 0)
+            g["violations"] = pos[d.bad_joints[bad_frames]]
+        return g
 
     def _draw_pinned(self, d: _PlanData | None) -> None:
         s = self._scene

@@ -10,7 +10,8 @@ Rules (each session is one ``key``):
 * background requests (:meth:`PlanningPool.submit_background`: the points of
   a tab's Explore sweep or search) run only when no tab's own request waits;
 * a request whose plan is in the shared cache (``shared_plans`` > 0, :mod:`app.plan_cache`: the same robot,
-  planner and values, asked by any tab) is answered from it at once;
+  planner and values, asked by any tab) is answered from it at once; so is its first (quick) stage, the full
+  plan following;
 * a request superseded while running is cancelled through the planner's
   ``cancel`` event if it is in its iterative stage (or has run longer than
   ``patience`` seconds); otherwise it finishes, its result is still shown
@@ -67,6 +68,7 @@ class PlanRequest:
     on_error: ErrorCallback | None = None
     quick_first: bool = True
     stream: bool = True          # relay progress and intermediate plans (False: only the finished plan)
+    shown_quick: bool = False    # the quick stage's plan was delivered already (from the shared plans)
 
 
 @dataclass
@@ -115,15 +117,20 @@ class PlanningPool:
         """Queue ``request`` for ``key``, replacing its pending request and superseding its running one; a plan
         already in the shared cache is delivered at once instead."""
         cached = self.shared.get(request.robot, request.planner, request.values)
+        quick = None if cached is not None else self._shared_quick(request)
         with self._cond:
             if self._stopping:
                 return
-            if cached is not None:
+            at_once = key not in self._running       # else a result of this key may still come: keep the order
+            if at_once and cached is not None:
                 self._drop(key)
                 self.completed += 1
-        if cached is not None:
+        if at_once and cached is not None:
             safe_call(request.on_result, cached, True, request.seq)
             return
+        if at_once and quick is not None:          # the first result at once; the full plan is still to come
+            request.shown_quick = True
+            safe_call(request.on_result, quick, False, request.seq)
         with self._cond:
             self._queue.put(key, request, take_turn=False)
             if self._refine.pop(key, None) is not None:
@@ -137,6 +144,16 @@ class PlanningPool:
                 self._queue.take_turn(key)
                 self._preempt_background()
             self._cond.notify()
+
+    def _shared_quick(self, request: PlanRequest) -> GaitPlan | None:
+        """The shared quick (analytic) plan of ``request``, when it has a quick stage and another tab made it."""
+        if not request.quick_first or not self.shared.size:
+            return None
+        try:
+            quick = _quick_values(planners.get_planner(request.planner), request.values)
+        except Exception:          # an unknown planner: the worker reports it
+            return None
+        return None if quick is None else self.shared.get(request.robot, request.planner, quick)
 
     def _preempt_background(self) -> None:
         """Every worker busy and one on a background plan: cancel that plan (it is queued again when it stops).
@@ -280,12 +297,21 @@ class PlanningPool:
         req = job.request
         try:
             spec = planners.get_planner(req.planner)
+            cached = self.shared.get(req.robot, req.planner, req.values)
+            if cached is not None:                   # made by another tab while this one waited
+                self.completed += 1
+                safe_call(req.on_result, cached, True, req.seq)
+                return
             if job.stage == "waiting":
                 quick = _quick_values(spec, req.values) if req.quick_first else None
                 if quick is not None:
                     job.stage = "quick"
-                    result = self._plan(job, spec, quick, stream=False, child=child)
-                    safe_call(req.on_result, result, False, req.seq)
+                    if not req.shown_quick:
+                        result = self.shared.get(req.robot, req.planner, quick)
+                        if result is None:
+                            result = self._plan(job, spec, quick, stream=False, child=child)
+                            self.shared.put(req.robot, req.planner, quick, result)
+                        safe_call(req.on_result, result, False, req.seq)
                     with self._cond:
                         if job.superseded or job.key in self._queue:
                             self.cancelled += 1

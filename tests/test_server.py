@@ -126,9 +126,11 @@ def test_a_failing_plan_keeps_the_last_good_one(tab):
     assert tab.last_error and "step_length" in tab.last_error
     assert "Could not plan" in tab.panel.status.content
     assert tab.scene.plan is good
+    shown = tab.results
     handle.value = 0.04
-    assert tab.wait_idle(60) is not good
-    assert tab.last_error is None
+    plan = tab.wait_idle(60)           # the same values as a plan already made: it may be that very plan
+    assert tab.results > shown and plan.params["step_length"] == pytest.approx(0.04)
+    assert tab.last_error is None and "Could not plan" not in tab.panel.status.content
 
 
 def test_two_sessions_stay_independent(sway_server, tab):
@@ -290,8 +292,9 @@ def test_failure_notice_and_recovery_with_an_infeasible_plan(toy_server):
         session.panel.param_handles["fail"].value = 1
         assert session.wait_idle(30) is good
         assert "cannot stay in the sole" in session.last_error
-        session.panel.param_handles["fail"].value = 0
-        assert session.wait_idle(30) is not good and session.last_error is None
+        shown = session.results
+        session.panel.param_handles["fail"].value = 0          # the good values again (their plan may be reused)
+        assert session.wait_idle(30) is not None and session.results > shown and session.last_error is None
     finally:
         for t in tabs:
             t.close()
