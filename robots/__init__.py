@@ -6,8 +6,9 @@ The public API is the names below and the public modules (``model``,
 ``constants``), each listing its names in ``__all__``.  The numerical
 kernels behind them live in the private subpackage ``robots._kernels``;
 :func:`preload_kernels` switches a long-lived process to their compiled form
-(``robots._kernels.compiled``).
+(``robots._kernels.compiled``), :func:`compiled_kernels` says whether it has.
 """
+from gait_designer.robots._kernels.compiled import enabled as compiled_kernels
 from gait_designer.robots._kernels.compiled import preload as preload_kernels
 from gait_designer.robots.constants import GRAVITY
 from gait_designer.robots.dynamics import (
@@ -48,5 +49,5 @@ __all__ = [
     # rotations
     "base_pose", "matrix_to_quat", "quat_to_matrix", "yaw_matrix",
     # the compiled kernels
-    "preload_kernels",
+    "compiled_kernels", "preload_kernels",
 ]

@@ -31,7 +31,7 @@ from typing import Any, Protocol
 from gait_designer.app.errors import ClusterError
 from gait_designer.app.explore.robot_bundle import unpacked_source
 from gait_designer.app.explore.rows import Design, design_row, error_row
-from gait_designer.robots import preload_kernels
+from gait_designer.robots import compiled_kernels, preload_kernels
 
 TASK_RETRIES = 2               # extra runs of a task that raised on a worker
 CONNECT_TIMEOUT_S = 5.0        # [s] to reach the scheduler
@@ -61,7 +61,7 @@ class LocalRunner:
         self._pool = self._new_pool()
 
     def _new_pool(self) -> ProcessPoolExecutor:
-        return ProcessPoolExecutor(max_workers=self.workers, initializer=worker_setup)
+        return ProcessPoolExecutor(max_workers=self.workers, initializer=worker_setup, initargs=(compiled_kernels(),))
 
     def rows(self, designs: Sequence[Design]) -> Iterator[dict[str, Any]]:
         """The rows as they finish.  A worker process that dies (a crash in a native library, the memory killer)
@@ -98,9 +98,11 @@ MALLOC_THRESHOLD_BYTES = 32 << 20                 # 32 MiB: glibc's largest mmap
 _SET_UP = False
 
 
-def worker_setup() -> None:
-    """Make this process a plain numeric worker, once: one BLAS/OpenMP thread, the compiled kernels
-    (:func:`gait_designer.robots.preload_kernels`), and glibc's malloc keeping freed memory up to 32 MiB.
+def worker_setup(compiled: bool = False) -> None:
+    """Make this process a plain numeric worker, once: one BLAS/OpenMP thread, the compiled kernels when the
+    process that asked for the sweep uses them (``compiled``: the same kernels give the same digits, which the
+    physics check would otherwise carry to a tenth of a percent of the distance walked;
+    :func:`gait_designer.robots.preload_kernels`), and glibc's malloc keeping freed memory up to 32 MiB.
 
     One thread: the workers already fill the cores, and sums taken in the same order on every worker give the
     same digits (a 4-thread BLAS and a 1-thread one differ in the last bits, which the convergent calculation
@@ -114,7 +116,8 @@ def worker_setup() -> None:
     from threadpoolctl import threadpool_limits
 
     threadpool_limits(1)
-    preload_kernels()          # a worker plans many times: the compiled kernels, loaded before the first
+    if compiled:
+        preload_kernels()
     try:
         import ctypes
 
@@ -126,9 +129,10 @@ def worker_setup() -> None:
     _SET_UP = True
 
 
-def _row_on_worker(design: Design, bundle: bytes | None) -> dict[str, Any]:
-    """A Dask task: the row of ``design``, its robot unpacked from ``bundle`` when it came as one."""
-    worker_setup()
+def _row_on_worker(design: Design, bundle: bytes | None, compiled: bool = False) -> dict[str, Any]:
+    """A Dask task: the row of ``design``, its robot unpacked from ``bundle`` when it came as one, with the
+    kernels of the process that asked (``compiled``)."""
+    worker_setup(compiled)
     return design_row(replace(design, robot=unpacked_source(design.robot, bundle)))
 
 
@@ -159,7 +163,8 @@ class DaskRunner:
     def rows(self, designs: Sequence[Design]) -> Iterator[dict[str, Any]]:
         from distributed import as_completed as dask_completed
 
-        futures = {self.client.submit(_row_on_worker, d, self._bundle, pure=False, retries=TASK_RETRIES): d
+        futures = {self.client.submit(_row_on_worker, d, self._bundle, compiled_kernels(), pure=False,
+                                      retries=TASK_RETRIES): d
                    for d in designs}
         try:
             for future in dask_completed(list(futures), loop=self.client.loop):

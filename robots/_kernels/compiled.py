@@ -9,8 +9,9 @@ about 0.3 s, plus numba's own import.
 That start-up is worth it in a process that plans many times, not in a
 one-shot command, so the kernels are used once :func:`preload` has run: the
 designer server's planning processes call it in the background when they
-start (their first plans use numpy until it is done), sweep and tuning
-workers and the benchmarks before their first plan.  ``GAIT_DESIGNER_KERNELS``
+start (their first plans use numpy until it is done), the benchmarks before
+their first plan, and sweep and tuning workers when the process that asked
+for the sweep uses them (the same kernels give the same digits).  ``GAIT_DESIGNER_KERNELS``
 overrides: ``compiled`` uses them in any process (loaded on first use),
 ``numpy`` never.  The numpy kernels stay the reference that tests hold the
 compiled ones to (1e-9).
