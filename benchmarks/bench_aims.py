@@ -8,7 +8,10 @@ the same run (``benchmarks.bench_kinematics.loop``), so a noisy machine still gi
 ``benchmarks.bench_lipm`` is timed against the LIPM-QP generator in the same run (its aim: half that time), and
 the server rows run ``benchmarks.bench_server`` (one tab; then 30 tabs × 2 edits/s, ``--server-seconds``, with
 every tab stepping through ten shared step lengths, and again each through its own).  The plans run with the
-compiled kernels (``benchmarks/__init__``); the cold rows start fresh processes, which do not load them.
+compiled kernels (``benchmarks/__init__``); the cold rows start fresh processes, which do not load them.  The
+first plan in a process is timed with the planner's modules imported first (the first-call set-up: robot
+tables, leg geometry, caches) and with their import (scipy.linalg alone takes 0.25–0.4 s here: scipy's
+array-API layer imports numpy.f2py and numpy.testing); the earlier figure included the import.
 
 Earlier figures (``EARLIER``), medians on a quiet machine: kinematics core (leg IK + multi-body ZMP, 1000 frames)
 9.6 ms on mk3 and 11.2 ms on hoap1; warm plans at mk3 defaults — sway 107 ms, straight 1.5 s, vip 45 ms,
@@ -94,8 +97,9 @@ def _fresh(code: str, repeat: int) -> tuple[float, float]:
     return samples[len(samples) // 2], samples[min(len(samples) - 1, int(0.95 * len(samples)))]
 
 
-FIRST_PLAN = ("import time; from gait_designer.planners import plan; from gait_designer.robots import load_robot; "
-              "r = load_robot('mk3'); t = time.perf_counter(); plan(r, 'sway'); print(time.perf_counter() - t)")
+FIRST_PLAN = ("import time; from gait_designer.planners import get_planner, plan; "
+              "from gait_designer.robots import load_robot; r = load_robot('mk3'); {imported}"
+              "t = time.perf_counter(); plan(r, 'sway'); print(time.perf_counter() - t)")
 
 
 def _cli(repeat: int) -> tuple[float, float]:
@@ -167,8 +171,10 @@ def aims(repeat: int, server_seconds: float = 60.0) -> tuple[list[Aim], dict[str
              f"{m['lipm_error'] * 1e3:.2f} mm; LIPM-QP + IK {m['lipm'] * 1e3:.0f} ms, "
              f"{m['lipm'] / m['sway']:.2f}× sway"]
     warm = _warm_plan("mk3", "sway", {}, max(3, repeat // 3))[0]
-    out.append(Aim("first sway plan in a process (aim 2 × warm)", 2 * warm, lambda: _fresh(FIRST_PLAN, 3),
-                   EARLIER["first sway plan"]))
+    out.append(Aim("first sway plan in a process (aim 2 × warm)", 2 * warm,
+                   lambda: _fresh(FIRST_PLAN.format(imported="get_planner('sway'); "), 3)))
+    out.append(Aim("the same, importing the planner's modules (scipy.linalg) too", 2 * warm,
+                   lambda: _fresh(FIRST_PLAN.format(imported=""), 3), EARLIER["first sway plan"]))
     out.append(Aim("gait-designer plan, mk3 sway, fresh process", 0.8, lambda: _cli(3), EARLIER["fresh cli"]))
     if server_seconds > 0:
         rows, server_notes = _server(server_seconds)

@@ -25,6 +25,7 @@ import numpy as np
 import scipy.linalg
 
 from gait_designer.planners.common.footsteps import SIDES
+from gait_designer.planners.common.value_memo import ValueMemo
 from gait_designer.planners.kurazume.rectification import smoothing_band
 from gait_designer.robots import LegGeometry, Robot
 from gait_designer.robots.ik import leg_geometry
@@ -57,12 +58,18 @@ def _ankle_centres(geo: LegGeometry, sole: np.ndarray) -> np.ndarray:
     return sole[:, :3] + yaw_matrix(sole[:, 3]) @ ankle_in_sole
 
 
+# the height control asks for these many times per iteration, from a waist orientation and soles that stay
+_ANKLES = ValueMemo(_ankle_centres, size=8)
+_HIP_OFFSETS = ValueMemo(lambda geo, quats: quat_to_matrix(quats) @ geo.hip, size=8)
+
+
 def leg_points(robot: Robot, side: str, base: np.ndarray, sole: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """World hip centre and ankle centre (N,3) [m] of a leg: the hip from the waist ``base`` (N,7),
-    the ankle from the sole target ``sole`` (N,4)."""
+    the ankle from the sole target ``sole`` (N,4) (both kept for the next call with the same orientation
+    and soles, :class:`planners.common.value_memo.ValueMemo`)."""
     geo = leg_geometry(robot, side)
-    hip = base[:, :3] + quat_to_matrix(base[:, 3:]) @ geo.hip
-    return hip, _ankle_centres(geo, sole)
+    hip = base[:, :3] + _HIP_OFFSETS(id(geo), np.asarray(base[:, 3:]), context=geo)
+    return hip, _ANKLES(id(geo), np.asarray(sole), context=geo)
 
 
 def _cosine_rule_sq(geo: LegGeometry, flexion: np.ndarray) -> np.ndarray:
