@@ -21,6 +21,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from gait_designer.robots._kernels import compiled
 from gait_designer.robots._kernels.forward import coms, frames_from_joints, joint_poses, quat_matrix, total_com
 from gait_designer.robots._kernels.tree import KinematicTree, check_inputs, kinematic_tree
 from gait_designer.robots.errors import KinematicsError
@@ -41,9 +42,20 @@ def body_poses(robot: Robot, base: np.ndarray, q: np.ndarray) -> tuple[np.ndarra
     Index ``b`` is pinocchio joint id ``b`` (0 = universe, 1 = waist);
     equals ``data.oMi`` after ``pin.forwardKinematics``.
     """
+    if compiled.enabled():
+        return _compiled_poses(kinematic_tree(robot), base, q)
     tree, bR, bp, qT = _prepare(robot, base, q)
     R, p = joint_poses(tree, bR, bp, qT)
     return np.moveaxis(R, -1, 0), np.moveaxis(p, -1, 0)
+
+
+def _compiled_poses(tree: KinematicTree, base: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Every body's world pose ``R (N, B, 3, 3)``, ``p (N, B, 3)`` by the compiled pass
+    (:func:`robots._kernels.compiled_dynamics.body_poses`)."""
+    from gait_designer.robots._kernels import compiled_dynamics
+
+    b, qq = check_inputs(tree, base, q)
+    return compiled_dynamics.body_poses(tree, np.ascontiguousarray(b), np.ascontiguousarray(qq))
 
 
 def frame_poses(robot: Robot, frame_ids: Sequence[int], base: np.ndarray,
@@ -53,11 +65,16 @@ def frame_poses(robot: Robot, frame_ids: Sequence[int], base: np.ndarray,
     Equals ``data.oMf`` after ``pin.updateFramePlacements``; only the joints
     that carry these frames are computed.
     """
-    tree, bR, bp, qT = _prepare(robot, base, q)
     fids = np.asarray(list(frame_ids), dtype=int)
+    tree = kinematic_tree(robot)
     if fids.ndim != 1 or np.any(fids < 0) or np.any(fids >= len(tree.frame_parent)):
         raise KinematicsError(f"frame ids must be integers in 0..{len(tree.frame_parent) - 1}")
     parents = tree.frame_parent[fids]
+    if compiled.enabled():
+        R, p = _compiled_poses(tree, base, q)
+        Rj = R[:, parents]
+        return Rj @ tree.frame_R[fids], p[:, parents] + np.einsum("nfik,fk->nfi", Rj, tree.frame_p[fids])
+    tree, bR, bp, qT = _prepare(robot, base, q)
     R, p = joint_poses(tree, bR, bp, qT, tree.closure(parents))
     Rf, pf = frames_from_joints(tree, R, p, fids)
     return np.moveaxis(Rf, -1, 0), np.moveaxis(pf, -1, 0)

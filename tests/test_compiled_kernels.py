@@ -10,7 +10,7 @@ from gait_designer.planners import plan
 from gait_designer.robots._kernels import compiled
 from gait_designer.robots.dynamics import inverse_dynamics
 from gait_designer.robots.ik import com_ik, leg_ik, whole_body_ik
-from gait_designer.robots.kinematics import center_of_mass, frame_poses
+from gait_designer.robots.kinematics import body_poses, center_of_mass, frame_poses
 from gait_designer.robots.rotations import base_pose
 from gait_designer.robots.zmp import multibody_zmp, zmp_and_com
 
@@ -48,6 +48,21 @@ def test_compiled_zmp_and_com_equal_the_numpy_kernels(name, kernels):
         np.testing.assert_allclose(c1, c0, rtol=0, atol=1e-12)
     ref, fast = _both(kernels, lambda: multibody_zmp(robot, base[:2], q[:2], 0.01))   # fewer frames than the stencil
     np.testing.assert_allclose(fast, ref, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("name", robot_params())
+def test_compiled_poses_equal_the_numpy_kernels(name, kernels):
+    """Forward kinematics: every body's pose and the soles' frames, compiled and not."""
+    robot = get_robot(name)
+    rng = np.random.default_rng(4)
+    base, q = random_base(rng, 60), random_q(robot, rng, 60)
+    fids = [robot.legs[side].frame_id for side in ("left", "right")]
+    (R0, p0), (R1, p1) = _both(kernels, lambda: body_poses(robot, base, q))
+    np.testing.assert_allclose(R1, R0, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(p1, p0, rtol=0, atol=1e-12)
+    (R0, p0), (R1, p1) = _both(kernels, lambda: frame_poses(robot, fids, base, q))
+    np.testing.assert_allclose(R1, R0, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(p1, p0, rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize("name", robot_params())

@@ -202,6 +202,15 @@ def body_wrenches(tree: KinematicTree, base: np.ndarray, q: np.ndarray, dt: floa
     return F, M, P, U, qd, S, total
 
 
+def body_poses(tree: KinematicTree, base: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Every body's world pose ``R (N, B, 3, 3)``, ``p (N, B, 3)`` (``forward.joint_poses``, frames first)."""
+    a = tree_arrays(tree)
+    n, nb = base.shape[0], tree.n_bodies
+    R, P, U = np.empty((n, nb, 3, 3)), np.empty((n, nb, 3)), np.empty((n, nb, 3))
+    _poses(*a[:9], base, q, R, P, U)
+    return R, P
+
+
 def joint_forces(tree: KinematicTree, F: np.ndarray, M: np.ndarray, P: np.ndarray, U: np.ndarray) -> np.ndarray:
     """The backward pass: ``tau (N, J)`` from the body wrenches less the feet's (``F``, ``M`` are summed in place)."""
     arrays = tree_arrays(tree)
