@@ -50,6 +50,7 @@ class Aim:
     measure: Callable[[], tuple[float, float]]
     earlier: float | None = None
     reference: float | None = None     # [s] the per-frame pinocchio loop's median, same run (kinematics rows)
+    on_p95: bool = False               # the aim is on the p95 (the server's), not the median
 
 
 def _kinematics(robot_name: str, repeat: int) -> tuple[Callable[[], tuple[float, float]], Callable]:
@@ -131,14 +132,15 @@ def _server(seconds: float) -> tuple[list[Aim], list[str]]:
     from benchmarks.bench_server import _pct, latency, load
 
     first, _ = latency("sway", 20)
-    out = [Aim("server: slider edit → first traces, one tab", 0.05, lambda: (_median(first), _pct(first, 0.95)))]
+    out = [Aim("server: slider edit → first traces, one tab (p95 ≤ aim)", 0.05,
+               lambda: (_median(first), _pct(first, 0.95)), on_p95=True)]
     notes = []
     for distinct in (False, True):
         r = load("sway", 30, seconds, 2.0, distinct=distinct)
         lat = r["latencies"] or [float("nan")]
         label = "each tab its own values" if distinct else "ten shared values"
         out.append(Aim(f"server: 30 tabs × 2 edits/s, {label} (p95 ≤ aim)", 0.3,
-                       lambda lat=lat: (_pct(lat, 0.95), _pct(lat, 0.95)), EARLIER["server load"]))
+                       lambda lat=lat: (_median(lat), _pct(lat, 0.95)), EARLIER["server load"], on_p95=True))
         notes.append(f"{label}: edits {r['edits']}, answered {len(r['latencies'])}, not in time {r['missed']}, "
                      f"errors {r['errors']}, memory {r['rss_before']:.0f} → {r['rss_after']:.0f} MB "
                      f"({r['rss_closed']:.0f} MB once the tabs closed)")
@@ -193,12 +195,13 @@ def main(argv: list[str] | None = None) -> None:
     for a in rows_aims:
         t0 = time.perf_counter()
         median, p95 = a.measure()
-        ratio_earlier = f"{a.earlier / median:.2f}x" if a.earlier else "—"
+        judged = p95 if a.on_p95 else median
+        ratio_earlier = f"{a.earlier / judged:.2f}x" if a.earlier else "—"
         ratio_loop = f"{a.reference / median:.0f}x" if a.reference else "—"
         rows.append([a.name, f"{a.aim * 1000:.1f}", f"{median * 1000:.1f}", f"{p95 * 1000:.1f}",
-                     f"{a.aim / median:.2f}", ratio_earlier, ratio_loop, "yes" if median <= a.aim else "NO",
+                     f"{a.aim / judged:.2f}", ratio_earlier, ratio_loop, "yes" if judged <= a.aim else "NO",
                      f"{time.perf_counter() - t0:.0f} s"])
-    print_table("speed against its aims (ms; aim/median ≥ 1 is met)",
+    print_table("speed against its aims (ms; aim/median ≥ 1 is met — the p95 for the server rows)",
                 ["aim", "aim ms", "median", "p95", "aim/median", "earlier/median", "loop/median", "met", "took"],
                 rows)
     print("pinocchio per-frame loop, same run (ms, 1000 frames): "
