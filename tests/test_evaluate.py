@@ -8,7 +8,12 @@ import pytest
 from gait_designer.planners import plan
 from gait_designer.planners.common.evaluate import evaluate
 from gait_designer.planners.common.gait import GaitPlan, Motion
-from gait_designer.planners.common.support_polygon import polygon_margin, sole_corners, support_margin
+from gait_designer.planners.common.support_polygon import (
+    polygon_margin,
+    rectangle_margin,
+    sole_corners,
+    support_margin,
+)
 from gait_designer.robots import load_robot
 from gait_designer.robots.ik import com_ik
 
@@ -32,6 +37,15 @@ def test_single_support_margin_is_the_distance_to_the_sole_edges():
     got = polygon_margin(pts, sole_corners(foot, 0.1, 0.06))
     want = [_rect_signed_distance(pts[i], foot[i, :2], foot[i, 3], 0.1, 0.06) for i in range(n)]
     assert np.allclose(got, want, atol=1e-12)
+    # the rectangle's own formula (what support_margin uses in single support) and the hull's agree
+    assert np.allclose(rectangle_margin(pts, foot, 0.1, 0.06), got, rtol=0, atol=1e-12)
+    assert (got > 0).any() and (got < 0).any()
+    support = np.where(np.arange(n) % 2 == 0, "left", "right").astype(object)
+    feet = {"left": foot, "right": foot[::-1].copy()}
+    both = support_margin(pts, feet, support, 0.1, 0.06)
+    for side in ("left", "right"):
+        on = support == side
+        assert np.allclose(both[on], polygon_margin(pts[on], sole_corners(feet[side][on], 0.1, 0.06)), atol=1e-12)
 
 
 def test_double_support_polygon_is_the_hull_of_both_soles():

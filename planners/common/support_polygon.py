@@ -93,17 +93,34 @@ def support_vertices(feet: dict[str, np.ndarray], support: np.ndarray, length: f
     return out
 
 
+def rectangle_margin(points: np.ndarray, foot: np.ndarray, length: float, width: float) -> np.ndarray:
+    """Signed distance (N,) of ``points (N,2)`` to the sole rectangles of ``foot (N,4)`` = x y z yaw: in the
+    sole's own axes (d_x, d_y), ``min(length/2 − |d_x|, width/2 − |d_y|)`` inside and minus the distance
+    ``|(|d_x| − length/2, |d_y| − width/2)⁺|`` outside (:func:`polygon_margin` of the four corners)."""
+    f = np.asarray(foot, dtype=float)
+    p = np.asarray(points, dtype=float)
+    c, s = np.cos(f[:, 3]), np.sin(f[:, 3])
+    ex, ey = p[:, 0] - f[:, 0], p[:, 1] - f[:, 1]
+    ox = np.abs(c * ex + s * ey) - 0.5 * length
+    oy = np.abs(-s * ex + c * ey) - 0.5 * width
+    outside = np.hypot(np.maximum(ox, 0.0), np.maximum(oy, 0.0))
+    return np.where((ox > 0) | (oy > 0), -outside, -np.maximum(ox, oy))
+
+
 def support_margin(points: np.ndarray, feet: dict[str, np.ndarray], support: np.ndarray,
                    length: float, width: float) -> np.ndarray:
-    """Signed margin (N,) [m] of ``points (N,2)`` in each frame's support polygon (see the module docstring)."""
-    verts = support_vertices(feet, support, length, width)
+    """Signed margin (N,) [m] of ``points (N,2)`` in each frame's support polygon (see the module docstring):
+    a single support's rectangle directly (:func:`rectangle_margin`), a double support's hull by its edges."""
     sup = np.asarray(support)
+    pts = np.asarray(points, dtype=float)
     out = np.empty(len(sup))
-    single = sup != "double"
-    if single.any():
-        out[single] = polygon_margin(np.asarray(points)[single], verts[single, :4])
-    if (~single).any():
-        out[~single] = polygon_margin(np.asarray(points)[~single], verts[~single])
+    for side in ("left", "right"):
+        on = sup == side
+        if on.any():
+            out[on] = rectangle_margin(pts[on], np.asarray(feet[side])[on], length, width)
+    dbl = sup == "double"
+    if dbl.any():
+        out[dbl] = polygon_margin(pts[dbl], support_vertices(feet, support, length, width)[dbl])
     return out
 
 
