@@ -39,20 +39,18 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from gait_designer.robots._kernels import compiled
 from gait_designer.robots._kernels import stacked as bt
 from gait_designer.robots._kernels.finite_differences import check_step, first_derivative, second_derivative
 from gait_designer.robots._kernels.forward import joint_poses, quat_matrix
-from gait_designer.robots._kernels.link_terms import base_angular_rates, link_terms
+from gait_designer.robots._kernels.link_terms import base_angular_rates
 from gait_designer.robots._kernels.newton_euler import rnea_passes, waist_rates
 from gait_designer.robots._kernels.tree import KinematicTree, check_inputs, kinematic_tree
 from gait_designer.robots._kernels.walk_dynamics import (
     SIDES,
     check_walk_inputs,
+    inverse_dynamics_of_walk,
     shared_at_cops,
     split_wrench,
-    walk_inverse_dynamics,
-    walk_inverse_dynamics_compiled,
 )
 from gait_designer.robots.errors import KinematicsError
 from gait_designer.robots.model import Robot
@@ -174,10 +172,7 @@ def inverse_dynamics(robot: Robot, base: np.ndarray, q: np.ndarray, dt: float, s
     module docstring; default: the ZMP of the ground wrench itself).
     """
     tree, b, qq, dt, sup, zz = check_walk_inputs(robot, base, q, dt, support, feet, zmp)
-    if compiled.enabled():
-        return InverseDynamics(*walk_inverse_dynamics_compiled(robot, tree, b, qq, dt, sup, zz))
-    terms = link_terms(tree, b, qq, dt, scratch=True)
-    return InverseDynamics(*walk_inverse_dynamics(robot, tree, terms, dt, sup, zz))
+    return InverseDynamics(*inverse_dynamics_of_walk(robot, tree, b, qq, dt, sup, zz))
 
 
 def _poses(tree: KinematicTree, base: np.ndarray,

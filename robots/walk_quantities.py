@@ -20,16 +20,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gait_designer.robots._kernels import compiled
 from gait_designer.robots._kernels.knee import knee_stretch, knee_torque
 from gait_designer.robots._kernels.link_terms import link_terms, plane_zmp
-from gait_designer.robots._kernels.walk_dynamics import (
-    SIDES,
-    check_walk_inputs,
-    sole_points,
-    walk_inverse_dynamics,
-    walk_inverse_dynamics_compiled,
-)
+from gait_designer.robots._kernels.walk_dynamics import SIDES, check_walk_inputs, inverse_dynamics_of_walk, sole_points
 from gait_designer.robots.dynamics import InverseDynamics
 from gait_designer.robots.model import Robot
 
@@ -72,9 +65,6 @@ def walk_quantities(robot: Robot, base: np.ndarray, q: np.ndarray, dt: float, su
     ksi = {s: np.abs(knee_stretch(robot, s, R, p, z, com)) for s in SIDES}
     kti = {s: np.abs(knee_torque(robot, s, terms)) for s in SIDES}
     soles = {s: np.ascontiguousarray(x.T) for s, x in sole_points(robot, tree, R, p).items()}
-    if compiled.enabled():
-        dyn = InverseDynamics(*walk_inverse_dynamics_compiled(robot, tree, b, qq, dt, sup, zz))
-    else:
-        dyn = InverseDynamics(*walk_inverse_dynamics(robot, tree, terms, dt, sup, zz))
+    dyn = InverseDynamics(*inverse_dynamics_of_walk(robot, tree, b, qq, dt, sup, zz, terms))
     return WalkQuantities(com=np.ascontiguousarray(com.T), zmp=np.ascontiguousarray(z.T), ksi=ksi, kti=kti,
                           soles=soles, dynamics=dyn)

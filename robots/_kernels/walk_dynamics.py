@@ -13,8 +13,10 @@ from typing import Any
 
 import numpy as np
 
+from gait_designer.robots._kernels import compiled
 from gait_designer.robots._kernels import stacked as bt
 from gait_designer.robots._kernels.finite_differences import check_step
+from gait_designer.robots._kernels.link_terms import link_terms
 from gait_designer.robots._kernels.newton_euler import backward_pass, forward_pass, subtract_wrench, waist_rates
 from gait_designer.robots._kernels.tree import KinematicTree, check_inputs, kinematic_tree
 from gait_designer.robots.errors import KinematicsError
@@ -158,6 +160,19 @@ def walk_inverse_dynamics(robot: Robot, tree: KinematicTree, terms: Mapping[str,
     return (np.ascontiguousarray(tau.T), np.ascontiguousarray(terms["q_dot"].T),
             {side: np.ascontiguousarray(w.T) for side, w in wr.items()})
 
+
+
+def inverse_dynamics_of_walk(robot: Robot, tree: KinematicTree, base: np.ndarray, q: np.ndarray, dt: float,
+                             support: Sequence[str], zmp: np.ndarray | None,
+                             terms: Mapping[str, Any] | None = None
+                             ) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+    """The fields of ``InverseDynamics`` of the validated walk: by the compiled passes once they are loaded
+    (:func:`walk_inverse_dynamics_compiled`), else from the link terms (``terms``, computed when not given)."""
+    if compiled.enabled():
+        return walk_inverse_dynamics_compiled(robot, tree, base, q, dt, support, zmp)
+    if terms is None:
+        terms = link_terms(tree, base, q, dt, scratch=True)
+    return walk_inverse_dynamics(robot, tree, terms, dt, support, zmp)
 
 
 def walk_inverse_dynamics_compiled(robot: Robot, tree: KinematicTree, base: np.ndarray, q: np.ndarray, dt: float,
