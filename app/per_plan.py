@@ -4,36 +4,29 @@ Under a class's load most results are plans another tab made already
 (:mod:`app.plan_cache`); the traces, the robot's link poses and the charts'
 data are then the same for every tab showing that plan on the same robot,
 and only their sending is per tab.  :func:`per_plan` keeps the value of
-``compute()`` for (plan, key), the plan held by its entry (so its identity
-stays valid), the least recently used entries dropped beyond ``SIZE``.
+``compute()`` for (plan, key) in an :class:`app.plan_cache.LruStore`, the plan
+held by its entry (so its identity stays valid), the least recently used
+entries dropped beyond ``SIZE``.
 Values are shared: callers must not change them.
 """
 from __future__ import annotations
 
-import collections
-import threading
 from collections.abc import Callable, Hashable
 from typing import Any, TypeVar
+
+from gait_designer.app.plan_cache import LruStore
 
 T = TypeVar("T")
 
 SIZE = 96         # entries: three per plan (scene, traces, charts), about 1 MB each on Mk.3
-_ENTRIES: collections.OrderedDict[tuple[int, Hashable], tuple[Any, Any]] = collections.OrderedDict()
-_LOCK = threading.Lock()
+_STORE = LruStore(SIZE)
 
 
 def per_plan(plan: Any, key: Hashable, compute: Callable[[], T]) -> T:
     """``compute()`` for ``plan`` and ``key`` (everything else the value depends on), computed once."""
     k = (id(plan), key)
-    with _LOCK:
-        entry = _ENTRIES.get(k)
-        if entry is not None and entry[0] is plan:
-            _ENTRIES.move_to_end(k)
-            return entry[1]
-    value = compute()
-    with _LOCK:
-        _ENTRIES[k] = (plan, value)
-        _ENTRIES.move_to_end(k)
-        while len(_ENTRIES) > SIZE:
-            _ENTRIES.popitem(last=False)
+    value = _STORE.get(k)
+    if value is None:
+        value = compute()
+        _STORE.put(k, value, keep=plan)
     return value

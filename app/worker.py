@@ -116,7 +116,7 @@ class PlanningPool:
     def submit(self, key: Hashable, request: PlanRequest) -> None:
         """Queue ``request`` for ``key``, replacing its pending request and superseding its running one; a plan
         already in the shared cache is delivered at once instead."""
-        cached = self.shared.get(request.robot, request.planner, request.values)
+        cached = self.shared.plan(request.robot, request.planner, request.values)
         quick = None if cached is not None else self._shared_quick(request)
         with self._cond:
             if self._stopping:
@@ -153,7 +153,7 @@ class PlanningPool:
             quick = _quick_values(planners.get_planner(request.planner), request.values)
         except Exception:          # an unknown planner: the worker reports it
             return None
-        return None if quick is None else self.shared.get(request.robot, request.planner, quick)
+        return None if quick is None else self.shared.plan(request.robot, request.planner, quick)
 
     def _preempt_background(self) -> None:
         """Every worker busy and one on a background plan: cancel that plan (it is queued again when it stops).
@@ -297,7 +297,7 @@ class PlanningPool:
         req = job.request
         try:
             spec = planners.get_planner(req.planner)
-            cached = self.shared.get(req.robot, req.planner, req.values)
+            cached = self.shared.plan(req.robot, req.planner, req.values)
             if cached is not None:                   # made by another tab while this one waited
                 self.completed += 1
                 safe_call(req.on_result, cached, True, req.seq)
@@ -307,10 +307,10 @@ class PlanningPool:
                 if quick is not None:
                     job.stage = "quick"
                     if not req.shown_quick:
-                        result = self.shared.get(req.robot, req.planner, quick)
+                        result = self.shared.plan(req.robot, req.planner, quick)
                         if result is None:
                             result = self._plan(job, spec, quick, stream=False, child=child)
-                            self.shared.put(req.robot, req.planner, quick, result)
+                            self.shared.keep(req.robot, req.planner, quick, result)
                         safe_call(req.on_result, result, False, req.seq)
                     with self._cond:
                         if job.superseded or job.key in self._queue:
@@ -324,7 +324,7 @@ class PlanningPool:
                 else:
                     job.stage = "quick"       # single stage: allowed to finish unless it runs long
             result = self._plan(job, spec, req.values, stream=req.stream, child=child)
-            self.shared.put(req.robot, req.planner, req.values, result)
+            self.shared.keep(req.robot, req.planner, req.values, result)
             self.completed += 1
             safe_call(req.on_result, result, True, req.seq)
         except PlanCancelled:

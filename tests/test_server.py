@@ -753,9 +753,9 @@ def test_shared_plans_keep_the_most_recently_used():
     cache = PlanCache(2)
     plans = [_toy_planner.plan(robot, "toy", {"step_length": 0.01 * k}) for k in range(3)]
     for k in range(2):
-        cache.put(robot, "toy", {"step_length": 0.01 * k}, plans[k])
-    assert cache.get(robot, "toy", {"step_length": 0.0}) is plans[0]        # 0 is now the most recent
-    cache.put(robot, "toy", {"step_length": 0.02}, plans[2])
-    assert cache.get(robot, "toy", {"step_length": 0.01}) is None
-    assert cache.get(robot, "toy", {"step_length": 0.0}) is plans[0]
-    assert PlanCache(0).get(robot, "toy", {}) is None
+        cache.keep(robot, "toy", {"step_length": 0.01 * k}, plans[k])
+    assert cache.plan(robot, "toy", {"step_length": 0.0}) is plans[0]        # 0 is now the most recent
+    cache.keep(robot, "toy", {"step_length": 0.02}, plans[2])
+    assert cache.plan(robot, "toy", {"step_length": 0.01}) is None
+    assert cache.plan(robot, "toy", {"step_length": 0.0}) is plans[0]
+    assert PlanCache(0).plan(robot, "toy", {}) is None
