@@ -67,7 +67,8 @@ def forced_bend_zmp_shift(robot: Robot, base: np.ndarray, q: np.ndarray, feet: M
     to the plan (``base (N,7)``, ``q (N,J)``, sole targets ``feet``, phases ``support``, frame ``dt`` [s]) at the
     middle of its longest stretched single support; None where no support knee is stretched long enough.
 
-    Only that single support is solved again (IK and ZMP on its frames, the plan's own frames for comparison)."""
+    Only that single support is solved again: the IK and the ZMP of its frames, for the plan's waist and for the
+    bent one, so that the window's ends cancel in the difference."""
     knee = StanceKnee(robot, feet, support)
     now = knee.current(q)
     best = None
